@@ -1,0 +1,1 @@
+"""Sub-commands of `python -m ergimit`, one module each (see ergimit/cli.py)."""

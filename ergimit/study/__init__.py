@@ -1,0 +1,1 @@
+"""The cart-pole study: the raw format, validation, import, simulated participants, selection."""

@@ -1,0 +1,126 @@
+"""Trajectory files: CSV with header t,theta,theta_dot,x,x_dot,u (s, rad, rad/s, m, m/s, m/s^2).
+
+theta = 0 is upright; unwrapped angles are accepted (features wrap them). `u` may be empty where it
+was not recorded. Every reading error is one sentence naming the file, the row and the rule broken.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+
+CARTPOLE_COLUMNS = ("t", "theta", "theta_dot", "x", "x_dot", "u")
+
+
+@dataclass
+class Trajectory:
+    """Sampled states with their real timestamps; `u[i]` is held from t[i] to t[i+1] (NaN if unknown)."""
+
+    t: np.ndarray          # (N,)
+    states: np.ndarray     # (N, n_states)
+    u: np.ndarray          # (N, n_inputs), NaN where not recorded
+    state_names: tuple[str, ...] = CARTPOLE_COLUMNS[1:5]
+    input_names: tuple[str, ...] = ("u",)
+    source: str = ""
+
+    @property
+    def duration(self) -> float:
+        return float(self.t[-1] - self.t[0]) if len(self.t) > 1 else 0.0
+
+    def column(self, name: str) -> np.ndarray:
+        if name in self.state_names:
+            return self.states[:, self.state_names.index(name)]
+        if name in self.input_names:
+            return self.u[:, self.input_names.index(name)]
+        if name == "t":
+            return self.t
+        raise KeyError(name)
+
+
+def wrap_angle(theta):
+    """Wrap angles to [-pi, pi) so that upright (0) sits at the centre of the feature box."""
+    return (np.asarray(theta) + np.pi) % (2.0 * np.pi) - np.pi
+
+
+def _parse_float(text: str, path, row: int, column: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise InputError(f"{path}: row {row}, column {column!r}: {text!r} is not a number.") from None
+
+
+def read_trajectory(path: str | Path, columns=CARTPOLE_COLUMNS, optional=("u",)) -> Trajectory:
+    """Read and validate a trajectory CSV (the first of `columns` is time)."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read the trajectory file ({exc.strerror}).") from None
+    lines = [ln for ln in text.splitlines() if ln.strip()]
+    if not lines:
+        raise InputError(f"{path}: the file is empty; expected a header {','.join(columns)}.")
+    header = [h.strip() for h in lines[0].split(",")]
+    missing = [c for c in columns if c not in header]
+    if missing:
+        raise InputError(f"{path}: missing column{'s' if len(missing) > 1 else ''} "
+                         f"{', '.join(repr(c) for c in missing)}; the header must be {','.join(columns)}.")
+    if len(lines) < 2:
+        raise InputError(f"{path}: no data rows after the header.")
+    index = [header.index(c) for c in columns]
+    data = np.empty((len(lines) - 1, len(columns)))
+    for r, line in enumerate(lines[1:], start=2):
+        cells = line.split(",")
+        if len(cells) != len(header):
+            raise InputError(f"{path}: row {r} has {len(cells)} fields, the header has {len(header)}.")
+        for j, (c, i) in enumerate(zip(columns, index)):
+            cell = cells[i].strip()
+            if cell == "" and c in optional:
+                data[r - 2, j] = np.nan
+                continue
+            if cell == "":
+                raise InputError(f"{path}: row {r}, column {c!r} is empty; only {', '.join(optional)} may be left empty.")
+            value = _parse_float(cell, path, r, c)
+            if not np.isfinite(value):
+                raise InputError(f"{path}: row {r}, column {c!r} is {cell!r}; values must be finite numbers.")
+            data[r - 2, j] = value
+    t = data[:, 0]
+    back = np.flatnonzero(np.diff(t) < 0)
+    if back.size:
+        r = back[0] + 3
+        raise InputError(f"{path}: row {r}: time goes backwards (t = {t[back[0] + 1]:g} s after {t[back[0]]:g} s).")
+    n_in = sum(1 for c in columns[1:] if c in optional)
+    states = data[:, 1: len(columns) - n_in]
+    u = data[:, len(columns) - n_in:]
+    return Trajectory(t=t, states=states, u=u, state_names=tuple(columns[1: len(columns) - n_in]),
+                      input_names=tuple(columns[len(columns) - n_in:]), source=str(path))
+
+
+def format_rows(columns, data: np.ndarray) -> str:
+    """CSV text with a fixed float format, so that the same numbers always give the same bytes."""
+    buf = io.StringIO()
+    buf.write(",".join(columns) + "\n")
+    for row in data:
+        buf.write(",".join("" if not np.isfinite(v) else repr(float(v)) for v in row) + "\n")
+    return buf.getvalue()
+
+
+def write_trajectory(path: str | Path, traj: Trajectory) -> None:
+    """Write a trajectory CSV atomically (a partial file never looks complete)."""
+    path = Path(path)
+    columns = ("t",) + tuple(traj.state_names) + tuple(traj.input_names)
+    data = np.column_stack([traj.t, traj.states, traj.u])
+    atomic_write_text(path, format_rows(columns, data))
+
+
+def atomic_write_text(path: str | Path, text: str) -> None:
+    """Write to a temporary sibling and rename, so readers never see half a file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(text)
+    tmp.replace(path)
