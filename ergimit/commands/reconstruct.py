@@ -1,0 +1,33 @@
+"""`python -m ergimit reconstruct TASK.json|upright [--plant PLANT.yaml] --duration 30 --seed 0 --out RUN.csv`."""
+
+
+def add_arguments(p):
+    p.add_argument("task", metavar="TASK.json", help="a task definition file, or 'upright' for the true cart-pole task")
+    p.add_argument("--plant", default=None, metavar="PLANT.yaml", help="plant parameters (default: the study's cart-pole)")
+    p.add_argument("--duration", type=float, default=30.0, help="seconds to run (default 30)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True, metavar="RUN.csv")
+    for name, kind in (("q", float), ("R", float), ("horizon", float), ("dt", float), ("replan-every", int)):
+        p.add_argument(f"--{name}", type=kind, default=None, help="ergodic SAC parameter (see docs/engine.md)")
+
+
+def run(args) -> int:
+    from ..control.sac import SACConfig, reconstruct, with_overrides
+    from ..definitions import TaskDefinition, cartpole_features, upright
+    from ..errors import InputError
+    from ..systems import CartPole, load_plant
+    from ..trajectories import write_trajectory
+
+    plant = load_plant(args.plant)
+    if not isinstance(plant, CartPole):
+        raise InputError(f"{args.plant}: reconstruct runs the cart-pole; use the Python API for other systems.")
+    if args.duration <= 0:
+        raise InputError(f"--duration must be positive, got {args.duration}.")
+    space = cartpole_features()
+    definition = upright(space) if args.task == "upright" else TaskDefinition.load(args.task, expect=space)
+    cfg = with_overrides(SACConfig(), q=args.q, R=args.R, horizon=args.horizon, dt=args.dt,
+                         replan_every=args.replan_every)
+    result = reconstruct(definition, plant, args.duration, seed=args.seed, config=cfg)
+    write_trajectory(args.out, result.trajectory)
+    print(f"wrote {args.out}: {len(result.trajectory.t)} rows, {result.accepted_actions} SAC actions")
+    return 0

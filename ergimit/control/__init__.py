@@ -1,0 +1,1 @@
+"""Controllers: receding-horizon ergodic control by Sequential Action Control (SAC)."""

@@ -1,0 +1,446 @@
+"""Compiled inner loops of ergodic SAC: basis evaluation, rollout, adjoint, action search.
+
+Everything here works on plain arrays so that numba can compile it; `ergimit.control.sac` wraps it
+in a numpy interface. Systems are selected by an integer id (see SYSTEM_IDS) so that one cached
+kernel serves them all.
+"""
+
+import numpy as np
+from numba import njit
+
+from ..systems import (cartpole_dfdx, cartpole_f, cartpole_h, double_integrator_dfdx,
+                       double_integrator_f, double_integrator_h)
+
+SYSTEM_IDS = {"cartpole": 0, "double_integrator": 1}
+
+
+@njit(cache=True, fastmath=True)
+def _f(sys_id, x, u, p, out):
+    if sys_id == 0:
+        cartpole_f(x, u, p, out)
+    else:
+        double_integrator_f(x, u, p, out)
+
+
+@njit(cache=True, fastmath=True)
+def _dfdx(sys_id, x, u, p, out):
+    if sys_id == 0:
+        cartpole_dfdx(x, u, p, out)
+    else:
+        double_integrator_dfdx(x, u, p, out)
+
+
+@njit(cache=True, fastmath=True)
+def _h(sys_id, x, p, out):
+    if sys_id == 0:
+        cartpole_h(x, p, out)
+    else:
+        double_integrator_h(x, p, out)
+
+
+@njit(cache=True, fastmath=True)
+def _rk4(sys_id, x, u, p, dt, out, k1, k2, k3, k4, tmp):
+    n = x.shape[0]
+    _f(sys_id, x, u, p, k1)
+    for i in range(n):
+        tmp[i] = x[i] + 0.5 * dt * k1[i]
+    _f(sys_id, tmp, u, p, k2)
+    for i in range(n):
+        tmp[i] = x[i] + 0.5 * dt * k2[i]
+    _f(sys_id, tmp, u, p, k3)
+    for i in range(n):
+        tmp[i] = x[i] + dt * k3[i]
+    _f(sys_id, tmp, u, p, k4)
+    for i in range(n):
+        out[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+
+
+# ---------------------------------------------------------------------------------------------
+# Spectral pieces: z_i = pi (s_i - lo_i) / L_i, cos(k z) and sin(k z) by the angle-sum recurrence.
+# ---------------------------------------------------------------------------------------------
+
+
+@njit(cache=True, fastmath=True)
+def _feature_z(x, feat_idx, lo, L, periodic, z, dzdx):
+    """Scaled features z in [0, pi] of state x, and dz/dx_feature (0 where a feature is clipped)."""
+    for i in range(feat_idx.shape[0]):
+        s = x[feat_idx[i]]
+        if periodic[i]:
+            s = (s - lo[i]) % L[i]
+            dzdx[i] = np.pi / L[i]
+        else:
+            s = s - lo[i]
+            if s < 0.0:
+                s = 0.0
+                dzdx[i] = 0.0
+            elif s > L[i]:
+                s = L[i]
+                dzdx[i] = 0.0
+            else:
+                dzdx[i] = np.pi / L[i]
+        z[i] = s * np.pi / L[i]
+
+
+@njit(cache=True, fastmath=True)
+def _trig_table(z, dzdx, inv_hd, cos_t, dsin_t):
+    """cos(k z_i)/h_{i,k} and its derivative in x_i, k = 0..K, by the angle-sum recurrence.
+
+    h_k factorises over dimensions (h_{i,0} = sqrt(L_i), h_{i,k>0} = sqrt(L_i/2)), so F_k is the
+    tensor product of these per-dimension tables.
+    """
+    K1 = cos_t.shape[1]
+    for i in range(z.shape[0]):
+        c1 = np.cos(z[i])
+        s1 = np.sin(z[i])
+        c = 1.0
+        sn = 0.0
+        for k in range(K1):
+            cos_t[i, k] = c * inv_hd[i, k]
+            dsin_t[i, k] = -k * sn * inv_hd[i, k] * dzdx[i]
+            c, sn = c * c1 - sn * s1, sn * c1 + c * s1
+
+
+@njit(cache=True, fastmath=True)
+def _accumulate_F(cos_t, weight, work, acc):
+    """acc_k += weight * F_k(x): expand the tensor product of the tables (last dimension fastest)."""
+    n, K1 = cos_t.shape
+    work[0] = weight
+    size = 1
+    for d in range(n):
+        for idx in range(size - 1, -1, -1):
+            base = work[idx]
+            for k in range(K1 - 1, -1, -1):
+                work[idx * K1 + k] = base * cos_t[d, k]
+        size *= K1
+    for m in range(size):
+        acc[m] += work[m]
+
+
+@njit(cache=True, fastmath=True)
+def _contract(w, cos_t, dsin_t, i, work):
+    """sum_k w_k dF_k/dx_i: contract w with the derivative table in dimension i, cosines elsewhere."""
+    n, K1 = cos_t.shape
+    size = w.shape[0]
+    src = w
+    for d in range(n - 1, -1, -1):
+        size //= K1
+        for r in range(size):
+            acc = 0.0
+            for k in range(K1):
+                acc += src[r * K1 + k] * (dsin_t[d, k] if d == i else cos_t[d, k])
+            work[r] = acc
+        src = work
+    return work[0]
+
+
+# ---------------------------------------------------------------------------------------------
+# Command limits: acceleration, speed after one step, and braking room on a finite track/box.
+# ---------------------------------------------------------------------------------------------
+
+
+@njit(cache=True, fastmath=True)
+def _brake_bound(x, v, X, a, dt):
+    """Largest u that keeps x + stopping distance <= X after one step (u = acceleration, max decel a)."""
+    c0 = x + v * dt / 2.0 - X
+    if c0 <= 0.0:
+        vn = a * (-dt / 2.0 + np.sqrt(dt * dt / 4.0 - 2.0 * c0 / a))
+    else:
+        vn = a * (dt / 2.0 - np.sqrt(dt * dt / 4.0 + 2.0 * c0 / a))
+    return (vn - v) / dt
+
+
+@njit(cache=True, fastmath=True)
+def _limit(x, u, lim, dt, out):
+    """Clip the command u into the limits at state x; lim rows: [pos_idx, vel_idx, lo, hi, vmax, amax]."""
+    for i in range(u.shape[0]):
+        pos = int(lim[i, 0])
+        vel = int(lim[i, 1])
+        amax = lim[i, 5]
+        lo = -amax
+        hi = amax
+        if vel >= 0:
+            v = x[vel]
+            lo = max(lo, (-lim[i, 4] - v) / dt)
+            hi = min(hi, (lim[i, 4] - v) / dt)
+            if pos >= 0:
+                hi = min(hi, _brake_bound(x[pos], v, lim[i, 3], amax, dt))
+                lo = max(lo, -_brake_bound(-x[pos], -v, -lim[i, 2], amax, dt))
+                if hi < -amax:
+                    hi = -amax
+                if lo > amax:
+                    lo = amax
+                if lo > hi:  # no command keeps both: brake towards the nearer edge's inside
+                    mid = 0.5 * (lo + hi)
+                    lo = mid
+                    hi = mid
+        v = u[i]
+        if v < lo:
+            v = lo
+        if v > hi:
+            v = hi
+        out[i] = v
+
+
+# ---------------------------------------------------------------------------------------------
+# Rollout cost and adjoint over the horizon.
+# ---------------------------------------------------------------------------------------------
+
+
+@njit(cache=True, fastmath=True)
+def _running_cost(x, u, R, bar_idx, bar_lo, bar_hi, bar_w):
+    c = 0.0
+    for i in range(u.shape[0]):
+        c += 0.5 * R[i] * u[i] * u[i]
+    for b in range(bar_idx.shape[0]):
+        s = x[bar_idx[b]]
+        if s > bar_hi[b]:
+            c += bar_w[b] * (s - bar_hi[b]) ** 2
+        elif s < bar_lo[b]:
+            c += bar_w[b] * (bar_lo[b] - s) ** 2
+    return c
+
+
+@njit(cache=True, fastmath=True)
+def _features_and_tables(x, spec, z, dz, cos_t, dsin_t):
+    feat_idx, lo, L, periodic, inv_hd, Lam, phi = spec
+    _feature_z(x, feat_idx, lo, L, periodic, z, dz)
+    _trig_table(z, dz, inv_hd, cos_t, dsin_t)
+
+
+@njit(cache=True, fastmath=True)
+def rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, start, X, Uact,
+                 ck_prefix, J_prefix):
+    """Simulate the horizon from X[start] under the (limited) plan U; return J = q eps + int (u'Ru/2 + barrier).
+
+    Rows before `start` of X, ck_prefix (running sums of F_k dt) and J_prefix are taken as given, so a
+    line-search trial re-simulates only from where its action begins.
+    """
+    N, m = U.shape
+    ns = X.shape[1]
+    n, K1 = spec[4].shape
+    M = spec[5].shape[0]
+    cos_t = np.empty((n, K1))
+    dsin_t = np.empty((n, K1))
+    work = np.empty(M)
+    z = np.empty(n)
+    dz = np.empty(n)
+    k1 = np.empty(ns)
+    k2 = np.empty(ns)
+    k3 = np.empty(ns)
+    k4 = np.empty(ns)
+    tmp = np.empty(ns)
+    ua = np.empty(m)
+    bar_idx, bar_lo, bar_hi, bar_w = barrier
+    for j in range(start, N):
+        _limit(X[j], U[j], lim, dt, ua)
+        Uact[j, :] = ua
+        J_prefix[j + 1] = J_prefix[j] + dt * _running_cost(X[j], ua, R, bar_idx, bar_lo, bar_hi, bar_w)
+        _rk4(sys_id, X[j], ua, p, dt, X[j + 1], k1, k2, k3, k4, tmp)
+        _features_and_tables(X[j + 1], spec, z, dz, cos_t, dsin_t)
+        ck_prefix[j + 1, :] = ck_prefix[j, :]
+        _accumulate_F(cos_t, dt, work, ck_prefix[j + 1])
+    Lam = spec[5]
+    phi = spec[6]
+    total = t_past + N * dt
+    eps = 0.0
+    for r in range(M):
+        d = (t_past * c_past[r] + ck_prefix[N, r]) / total - phi[r]
+        eps += Lam[r] * d * d
+    return q * eps + J_prefix[N]
+
+
+@njit(cache=True, fastmath=True)
+def adjoint(sys_id, p, X, Uact, dt, spec, ck, t_past, q, barrier, rho):
+    """Backward Euler sweep of rho_dot = -dl/dx - (df/dx)^T rho, rho(T) = 0; ck is the full-window average.
+
+    The ergodic part of dl/dx is (2q / (t_i + T)) sum_k Lambda_k (c_k - phi_k) grad F_k(x).
+    """
+    N = Uact.shape[0]
+    ns = X.shape[1]
+    feat_idx = spec[0]
+    n, K1 = spec[4].shape
+    Lam = spec[5]
+    phi = spec[6]
+    M = Lam.shape[0]
+    bar_idx, bar_lo, bar_hi, bar_w = barrier
+    w = np.empty(M)
+    coef = 2.0 * q / (t_past + N * dt)
+    for r in range(M):
+        w[r] = coef * Lam[r] * (ck[r] - phi[r])
+    cos_t = np.empty((n, K1))
+    dsin_t = np.empty((n, K1))
+    work = np.empty(M)
+    z = np.empty(n)
+    dz = np.empty(n)
+    lx = np.empty(ns)
+    A = np.empty((ns, ns))
+    rho[N, :] = 0.0
+    for j in range(N, 0, -1):
+        x = X[j]
+        for i in range(ns):
+            lx[i] = 0.0
+        _features_and_tables(x, spec, z, dz, cos_t, dsin_t)
+        for i in range(n):
+            lx[feat_idx[i]] += _contract(w, cos_t, dsin_t, i, work)
+        for b in range(bar_idx.shape[0]):
+            s = x[bar_idx[b]]
+            if s > bar_hi[b]:
+                lx[bar_idx[b]] += 2.0 * bar_w[b] * (s - bar_hi[b])
+            elif s < bar_lo[b]:
+                lx[bar_idx[b]] -= 2.0 * bar_w[b] * (bar_lo[b] - s)
+        _dfdx(sys_id, x, Uact[j - 1], p, A)
+        for i in range(ns):
+            acc = lx[i]
+            for r in range(ns):
+                acc += A[r, i] * rho[j, r]
+            rho[j - 1, i] = rho[j, i] + dt * acc
+
+
+@njit(cache=True, fastmath=True)
+def update_memory(x, spec, c_past, t_past, dt):
+    """c_past <- (c_past t + F_k(x) dt) / (t + dt): the trajectory so far, one more sample."""
+    n, K1 = spec[4].shape
+    M = c_past.shape[0]
+    cos_t = np.empty((n, K1))
+    dsin_t = np.empty((n, K1))
+    work = np.empty(M)
+    z = np.empty(n)
+    dz = np.empty(n)
+    _features_and_tables(x, spec, z, dz, cos_t, dsin_t)
+    for r in range(M):
+        c_past[r] *= t_past
+    _accumulate_F(cos_t, dt, work, c_past)
+    for r in range(M):
+        c_past[r] /= t_past + dt
+
+
+@njit(cache=True, fastmath=True)
+def sac_plan(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, gamma, beta, lam0, omega,
+             max_backtracks):
+    """One SAC cycle: improve the nominal plan U in place by at most one action; returns (J1, J, accepted)."""
+    N, m = U.shape
+    ns = x0.shape[0]
+    M = spec[5].shape[0]
+    X = np.empty((N + 1, ns))
+    Uact = np.empty((N, m))
+    ckp = np.zeros((N + 1, M))
+    Jp = np.zeros(N + 1)
+    X[0, :] = x0
+    J1 = rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, 0, X, Uact, ckp, Jp)
+    ck = np.empty(M)
+    total = t_past + N * dt
+    for r in range(M):
+        ck[r] = (t_past * c_past[r] + ckp[N, r]) / total
+    rho = np.empty((N + 1, ns))
+    adjoint(sys_id, p, X, Uact, dt, spec, ck, t_past, q, barrier, rho)
+    alpha_d = gamma * J1
+    hmat = np.empty((ns, m))
+    b = np.empty(m)
+    u2 = np.empty(m)
+    best = np.inf
+    best_j = -1
+    best_u = np.zeros(m)
+    for j in range(N):
+        _h(sys_id, X[j], p, hmat)
+        # b = h^T rho; u2* = (b b^T + R)^-1 (b b^T u1 + b alpha_d), by Sherman-Morrison with diagonal R.
+        bRb = 0.0
+        bu1 = 0.0
+        for i in range(m):
+            acc = 0.0
+            for r in range(ns):
+                acc += hmat[r, i] * rho[j, r]
+            b[i] = acc
+            bRb += acc * acc / R[i]
+            bu1 += acc * Uact[j, i]
+        s = bu1 + alpha_d
+        for i in range(m):
+            u2[i] = (b[i] / R[i]) * s / (1.0 + bRb)
+        _limit(X[j], u2, lim, dt, u2)
+        dJ = 0.0
+        norm = 0.0
+        for i in range(m):
+            dJ += b[i] * (u2[i] - Uact[j, i])
+            norm += u2[i] * u2[i]
+        if dJ >= 0.0:
+            continue
+        crit = np.sqrt(norm) + dJ + (j * dt) ** beta
+        if crit < best:
+            best = crit
+            best_j = j
+            best_u[:] = u2
+    if best_j < 0:
+        return J1, J1, False
+    trial = np.empty((N, m))
+    Xt = X.copy()
+    Ut = Uact.copy()
+    ckt = ckp.copy()
+    Jt = Jp.copy()
+    lam = lam0
+    for _ in range(max_backtracks):
+        half = int(0.5 * lam / dt + 0.5)
+        a = max(0, best_j - half)
+        e = min(N, best_j + half + 1)
+        trial[:, :] = U
+        for j in range(a, e):
+            trial[j, :] = best_u
+        J = rollout_cost(sys_id, p, trial, dt, lim, spec, c_past, t_past, q, R, barrier, a, Xt, Ut, ckt, Jt)
+        if J < J1:
+            U[:, :] = trial
+            return J1, J, True
+        lam *= omega
+    return J1, J1, False
+
+
+@njit(cache=True, fastmath=True)
+def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, replan_every, U0, lim, spec, q, R, barrier, gamma,
+                    beta, lam0, omega, max_backtracks, memory, q_per_horizon, X_out, U_out, eps_out):
+    """Receding-horizon ergodic SAC on the true plant for n_steps control steps of dt.
+
+    Each command is held for `substeps` RK4 steps of dt/substeps on the plant, one output row each
+    (X_out has n_steps*substeps + 1 rows); the controller predicts with one RK4 step per dt.
+    """
+    ns = x0.shape[0]
+    N, m = U0.shape
+    Lam = spec[5]
+    phi = spec[6]
+    M = Lam.shape[0]
+    U = U0.copy()
+    c_past = np.zeros(M)
+    t_past = 0.0
+    k1 = np.empty(ns)
+    k2 = np.empty(ns)
+    k3 = np.empty(ns)
+    k4 = np.empty(ns)
+    tmp = np.empty(ns)
+    ua = np.empty(m)
+    accepted = 0
+    T = N * dt
+    X_out[0, :] = x0
+    for step in range(n_steps):
+        x = X_out[step * substeps]
+        if step % replan_every == 0:
+            tp = t_past if memory else 0.0
+            # q_per_horizon: q weighs epsilon per horizon's worth of trajectory, so the controller's
+            # authority does not fade as the memory grows (the adjoint's factor becomes 2q/T).
+            q_eff = q * (tp + T) / T if q_per_horizon else q
+            J1, J, ok = sac_plan(sys_id, p, x, U, dt, lim, spec, c_past, tp, q_eff, R, barrier, gamma, beta,
+                                 lam0, omega, max_backtracks)
+            if ok:
+                accepted += 1
+        _limit(x, U[0], lim, dt, ua)
+        h = dt / substeps
+        for sub in range(substeps):
+            row = step * substeps + sub
+            U_out[row, :] = ua
+            _rk4(sys_id, X_out[row], ua, p, h, X_out[row + 1], k1, k2, k3, k4, tmp)
+            update_memory(X_out[row + 1], spec, c_past, t_past, h)
+            t_past += h
+            eps = 0.0
+            for r in range(M):
+                d = c_past[r] - phi[r]
+                eps += Lam[r] * d * d
+            eps_out[row] = eps
+        for j in range(N - 1):
+            U[j, :] = U[j + 1, :]
+        U[N - 1, :] = 0.0
+    return accepted

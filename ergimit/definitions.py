@@ -1,0 +1,182 @@
+"""Task definitions from labelled demonstrations (the paper's Eq. phi_k = sum_j w_j c_{k,j}).
+
+Normalisation (the paper leaves it open; this is ours): the positive demos are length-weighted into
+one unit-mass distribution P (w_j = T_j / sum T), the negative demos likewise into N, and the
+definition is phi = (P - gamma N) / (1 - gamma), unit mass again, with 0 <= gamma < 1 the negative
+weight. negonly uses the uniform distribution U in place of P. Explicit per-demo weights bypass
+this and are used as given. A definition is a JSON file: domain, features, K, phi_k, provenance.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from .errors import InputError
+from .spectral import Basis
+from .trajectories import Trajectory, atomic_write_text
+
+FORMAT = "ergimit-task-definition/1"
+
+
+@dataclass(frozen=True)
+class FeatureSpace:
+    """Which state columns span the task's feature space, their box and which of them wrap around."""
+
+    names: tuple[str, ...]
+    lo: tuple[float, ...]
+    hi: tuple[float, ...]
+    periodic: tuple[bool, ...]
+    K: int
+
+    @property
+    def basis(self) -> Basis:
+        return Basis(self.lo, self.hi, self.K, self.names)
+
+    def features(self, traj: Trajectory) -> np.ndarray:
+        """The trajectory's feature samples (N, n), periodic features wrapped into [lo, hi)."""
+        missing = [n for n in self.names if n not in traj.state_names]
+        if missing:
+            raise InputError(f"{traj.source or 'trajectory'}: has no state {', '.join(missing)} "
+                             f"needed by the feature space {', '.join(self.names)}.")
+        cols = []
+        for name, lo, hi, wrap in zip(self.names, self.lo, self.hi, self.periodic):
+            v = traj.column(name)
+            cols.append((v - lo) % (hi - lo) + lo if wrap else v)
+        return np.column_stack(cols)
+
+    def to_dict(self) -> dict:
+        return {"names": list(self.names), "lo": list(self.lo), "hi": list(self.hi),
+                "periodic": list(self.periodic), "K": self.K}
+
+
+def cartpole_features(theta_dot_max: float = 10.0, K: int = 8) -> FeatureSpace:
+    """The cart-pole task space (theta wrapped to [-pi, pi), upright at the centre; theta_dot)."""
+    return FeatureSpace(("theta", "theta_dot"), (-np.pi, -theta_dot_max), (np.pi, theta_dot_max),
+                        (True, False), K)
+
+
+@dataclass
+class TaskDefinition:
+    """A distribution over a feature space, as its coefficients phi_k, with how it was made."""
+
+    space: FeatureSpace
+    phi_k: np.ndarray
+    provenance: dict = field(default_factory=dict)
+
+    @property
+    def basis(self) -> Basis:
+        return self.space.basis
+
+    def density_grid(self, points_per_dim: int = 100):
+        return self.basis.density_grid(self.phi_k, points_per_dim)
+
+    def to_dict(self) -> dict:
+        return {"format": FORMAT, "features": self.space.to_dict(),
+                "phi_k": [float(v) for v in self.phi_k], "provenance": self.provenance}
+
+    def save(self, path: str | Path) -> None:
+        atomic_write_text(path, json.dumps(self.to_dict(), indent=1) + "\n")
+
+    @classmethod
+    def load(cls, path: str | Path, expect: FeatureSpace | None = None) -> "TaskDefinition":
+        """Read a definition file; with `expect`, refuse one over another feature space."""
+        path = Path(path)
+        try:
+            spec = json.loads(path.read_text())
+        except OSError as exc:
+            raise InputError(f"{path}: cannot read the task definition ({exc.strerror}).") from None
+        except json.JSONDecodeError as exc:
+            raise InputError(f"{path}: not valid JSON (line {exc.lineno}: {exc.msg}).") from None
+        if not isinstance(spec, dict) or spec.get("format") != FORMAT:
+            raise InputError(f"{path}: not an ergimit task definition (expected \"format\": \"{FORMAT}\").")
+        try:
+            f = spec["features"]
+            space = FeatureSpace(tuple(f["names"]), tuple(map(float, f["lo"])), tuple(map(float, f["hi"])),
+                                 tuple(bool(v) for v in f["periodic"]), int(f["K"]))
+            phi_k = np.asarray(spec["phi_k"], float)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise InputError(f"{path}: malformed task definition (field {exc}).") from None
+        n = len(space.names)
+        if not (len(space.lo) == len(space.hi) == len(space.periodic) == n):
+            raise InputError(f"{path}: features, lo, hi and periodic must have one entry per dimension.")
+        if phi_k.shape != ((space.K + 1) ** n,):
+            raise InputError(f"{path}: phi_k has {phi_k.size} coefficients; K = {space.K} in {n} "
+                             f"dimensions needs {(space.K + 1) ** n}.")
+        if expect is not None and space.names != expect.names:
+            raise InputError(f"{path}: the definition is over {n} dimension(s) ({', '.join(space.names)}); "
+                             f"this system needs {len(expect.names)} ({', '.join(expect.names)}).")
+        return cls(space, phi_k, spec.get("provenance", {}))
+
+
+def _length_weighted(space: FeatureSpace, demos: list[Trajectory]) -> tuple[np.ndarray, list[float]]:
+    basis = space.basis
+    durations = [d.duration for d in demos]
+    total = sum(durations)
+    c = basis.c_k_batch([(d.t, space.features(d)) for d in demos])
+    weights = [T / total for T in durations]
+    return np.asarray(weights) @ c, weights
+
+
+def _describe(demos, label, weights):
+    return [{"source": d.source, "label": label, "duration_s": round(d.duration, 6), "weight": w}
+            for d, w in zip(demos, weights)]
+
+
+def learn(space: FeatureSpace, positives=(), negatives=(), uniform: bool = False,
+          negative_weight: float = 0.5, weights=None) -> TaskDefinition:
+    """A task definition from positive and negative demonstrations (see the module's normalisation).
+
+    posonly: positives only; negonly: negatives with `uniform=True`; posneg: both. With explicit
+    `weights` (one per positive then negative demo, signed), phi_k = sum_j w_j c_{k,j} as given.
+    """
+    positives, negatives = list(positives), list(negatives)
+    if not positives and not negatives:
+        raise InputError("learn: no demonstrations given; pass positive demos, or negative demos with --uniform.")
+    basis = space.basis
+    if weights is not None:
+        demos = positives + negatives
+        if len(weights) != len(demos):
+            raise InputError(f"learn: {len(weights)} weights for {len(demos)} demonstrations.")
+        c = basis.c_k_batch([(d.t, space.features(d)) for d in demos])
+        phi = np.asarray(weights, float) @ c
+        prov = {"method": "explicit-weights", "demos": _describe(positives, "positive", weights[:len(positives)])
+                + _describe(negatives, "negative", weights[len(positives):])}
+        if uniform:
+            phi = phi + basis.uniform_phi_k()
+            prov["uniform_weight"] = 1.0
+        return TaskDefinition(space, phi, prov)
+    if not 0.0 <= negative_weight < 1.0:
+        raise InputError(f"learn: the negative weight gamma must be in [0, 1), got {negative_weight}.")
+    if positives:
+        P, wp = _length_weighted(space, positives)
+    elif uniform:
+        P, wp = basis.uniform_phi_k(), []
+    else:
+        raise InputError("learn: negative demonstrations alone need --uniform (the paper's negonly).")
+    prov = {"demos": _describe(positives, "positive", wp)}
+    if negatives:
+        N, wn = _length_weighted(space, negatives)
+        phi = (P - negative_weight * N) / (1.0 - negative_weight)
+        prov["demos"] += _describe(negatives, "negative", [-negative_weight * w / (1 - negative_weight) for w in wn])
+        prov["negative_weight"] = negative_weight
+    else:
+        phi = P
+    prov["method"] = "posneg" if positives and negatives else ("posonly" if positives else "negonly")
+    if not positives:
+        prov["uniform_weight"] = 1.0 / (1.0 - negative_weight)
+    elif uniform:
+        phi = 0.5 * (phi + basis.uniform_phi_k())
+        prov["uniform_weight"] = 0.5
+    prov["normalisation"] = "(P - gamma N) / (1 - gamma), P and N length-weighted to unit mass"
+    return TaskDefinition(space, phi, prov)
+
+
+def upright(space: FeatureSpace | None = None) -> TaskDefinition:
+    """The true cart-pole task: a Dirac delta at [theta, theta_dot] = [0, 0]."""
+    space = space or cartpole_features()
+    return TaskDefinition(space, space.basis.delta_phi_k(np.zeros(len(space.names))),
+                          {"method": "true-task", "delta_at": [0.0] * len(space.names)})
