@@ -1,0 +1,129 @@
+"""Ergodic SAC: the study cart-pole really inverts on its track; a 2-D double integrator covers a mixture."""
+
+import numpy as np
+import pytest
+
+from ergimit.control.sac import SACConfig, reconstruct
+from ergimit.definitions import FeatureSpace, TaskDefinition, upright
+from ergimit.evaluation import success_time
+from ergimit.systems import CartPole, DoubleIntegrator, load_plant
+from ergimit.trajectories import read_trajectory, write_trajectory
+
+
+@pytest.fixture(scope="module")
+def upright_run():
+    plant = load_plant()
+    assert (plant.length, plant.accel_limit, plant.speed_limit, plant.track_half_length) == (2.0, 20.0, 7.0, 5.0)
+    return plant, reconstruct(upright(), plant, 30.0, seed=0)
+
+
+def test_upright_inverts_for_20_s_and_stays_on_the_track(upright_run):
+    plant, run = upright_run
+    traj = run.trajectory
+    assert np.allclose(traj.states[0], [np.pi, 0, 0, 0])
+    assert traj.t[-1] == pytest.approx(30.0)
+    assert success_time(traj) >= 20.0
+    assert np.abs(traj.column("x")).max() <= plant.track_half_length
+
+
+def test_commands_meet_the_limits(upright_run):
+    plant, run = upright_run
+    u = run.trajectory.u[:-1, 0]
+    assert np.abs(u).max() <= plant.accel_limit + 1e-9
+    assert np.abs(run.trajectory.column("x_dot")).max() <= plant.speed_limit + 1e-9
+
+
+def test_run_file_is_an_honest_rollout(upright_run, tmp_path):
+    """Holding each row's u until the next row and integrating with RK4 gives the next row's state."""
+    _, run = upright_run
+    write_trajectory(tmp_path / "run.csv", run.trajectory)
+    traj = read_trajectory(tmp_path / "run.csv")
+    plant = CartPole()
+
+    def f(x, u):
+        th, thd, _, xd = x
+        return np.array([thd, plant.gravity / plant.length * np.sin(th)
+                         - plant.damping / (plant.mass * plant.length**2) * thd
+                         - u / plant.length * np.cos(th), xd, u])
+
+    worst = 0.0
+    for i in range(len(traj.t) - 1):
+        x, u, h = traj.states[i], traj.u[i, 0], traj.t[i + 1] - traj.t[i]
+        k1 = f(x, u)
+        k2 = f(x + h / 2 * k1, u)
+        k3 = f(x + h / 2 * k2, u)
+        k4 = f(x + h * k3, u)
+        worst = max(worst, np.abs(x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4) - traj.states[i + 1]).max())
+    assert worst < 1e-9
+
+
+def test_same_seed_same_run():
+    plant = load_plant()
+    a = reconstruct(upright(), plant, 5.0, seed=3).trajectory
+    b = reconstruct(upright(), plant, 5.0, seed=3).trajectory
+    assert np.array_equal(a.states, b.states) and np.array_equal(a.u, b.u, equal_nan=True)
+
+
+@pytest.mark.parametrize("t_past", [0.0, 10.0])
+def test_adjoint_gives_the_gradient_of_the_cost_with_memory(t_past):
+    """dJ/du_j from the adjoint (ergodic factor 2q/(t_i+T)) matches finite differences of the rollout cost."""
+    from ergimit.control import kernels
+    from ergimit.control.sac import per_dimension_inv_h
+
+    plant, d = load_plant(), upright()
+    b = d.basis
+    N, dt, q = 240, 1 / 120, 1e3  # fine steps: the Euler adjoint converges to the exact gradient
+    spec = (np.array([0, 1]), np.asarray(d.space.lo), b.L.copy(), np.array([True, False]), per_dimension_inv_h(b),
+            b.Lambda_k.copy(), d.phi_k.copy())
+    barrier = (np.array([2]), np.array([-1.0]), np.array([1.0]), np.array([20.0]))
+    lim = np.array([[2, 3, -4.95, 4.95, 7.0, 20.0]])
+    R = np.array([0.01])
+    rng = np.random.default_rng(0)
+    c_past = b.c_k(np.linspace(0, 1, 50), np.column_stack([rng.uniform(-3, 3, 50), rng.uniform(-5, 5, 50)]))
+    U = 2.0 * np.sin(3.0 * np.arange(N) * dt)[:, None]
+    x0 = np.array([2.5, 1.0, 0.5, 0.3])
+
+    def cost(U):
+        X = np.empty((N + 1, 4)); X[0] = x0
+        return kernels.rollout_cost(0, plant.params, U, dt, lim, spec, c_past, t_past, q, R, barrier, 0, X,
+                                    np.empty((N, 1)), np.zeros((N + 1, b.k.shape[0])), np.zeros(N + 1)), X
+
+    J, X = cost(U)
+    ckp = np.zeros((N + 1, b.k.shape[0]))
+    X2 = np.empty((N + 1, 4)); X2[0] = x0
+    kernels.rollout_cost(0, plant.params, U, dt, lim, spec, c_past, t_past, q, R, barrier, 0, X2, np.empty((N, 1)), ckp,
+                         np.zeros(N + 1))
+    ck = (t_past * c_past + ckp[N]) / (t_past + N * dt)
+    rho = np.empty((N + 1, 4))
+    kernels.adjoint(0, plant.params, X, U, dt, spec, ck, t_past, q, barrier, rho)
+    for j in (24, 96, 192):
+        dU = np.zeros_like(U); dU[j] = 1e-4
+        fd = (cost(U + dU)[0] - cost(U - dU)[0]) / 2e-4
+        h = plant.h(X[j])[:, 0]
+        predicted = dt * (R[0] * U[j, 0] + h @ rho[j + 1])
+        assert predicted == pytest.approx(fd, rel=0.03)
+
+
+def two_peak_mixture():
+    space = FeatureSpace(("x", "y"), (0.0, 0.0), (1.0, 1.0), (False, False), 10)
+    mus, w, s = np.array([[0.3, 0.3], [0.7, 0.7]]), np.array([0.35, 0.65]), 0.08
+
+    def density(p):
+        return sum(wi * np.exp(-np.sum((p - m) ** 2, 1) / (2 * s * s)) / (2 * np.pi * s * s) for wi, m in zip(w, mus))
+
+    return TaskDefinition(space, space.basis.phi_k_from_density(density)), mus, w, s
+
+
+def test_double_integrator_covers_a_two_peak_mixture_in_proportion():
+    definition, mus, w, s = two_peak_mixture()
+    plant = DoubleIntegrator(dims=2, accel_limit=2.0, speed_limit=0.5)
+    cfg = SACConfig(q=1e3, R=0.01, horizon=1.0, dt=0.05, substeps=1, barrier_weight=100, explore=0.1)
+    run = reconstruct(definition, plant, 60.0, seed=0, config=cfg, x0=np.array([0.5, 0.1, 0.0, 0.0]))
+    xy = run.trajectory.states[:, :2]
+    near = np.array([np.mean(np.sum((xy - m) ** 2, 1) < (2.5 * s) ** 2) for m in mus])
+    share = near / near.sum()
+    assert np.all(np.abs(share - w) <= 0.2 * w)
+    eps = run.epsilon
+    checkpoints = eps[[len(eps) // 6, len(eps) // 3, len(eps) // 2, len(eps) - 1]]
+    assert np.all(np.diff(checkpoints) < 0)
+    assert np.all((xy >= 0.0) & (xy <= 1.0))
