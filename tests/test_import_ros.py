@@ -1,0 +1,249 @@
+"""Import of the lab's ROS recordings: cleaning, mapping, appending, and the real files end to end."""
+
+from __future__ import annotations
+
+import csv
+import gzip
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from ergimit import cli
+from ergimit.errors import InputError
+from ergimit.study.format import read_study
+from ergimit.study.import_ros import import_ros, read_ros_export
+from ergimit.study.validate import validate_study
+
+REPO = Path(__file__).resolve().parents[1]
+EXAMPLE = REPO / "data" / "raw" / "example-real-operator"
+REAL = next((p for p in (REPO.parent / "shared" / "data" / "real-cartpole", Path("/work/shared/data/real-cartpole"))
+             if p.is_dir()), None)
+needs_real = pytest.mark.skipif(REAL is None, reason="the real recordings (shared/data/real-cartpole) are not here")
+
+OLD = "%time,field.sys_time,field.theta,field.y,field.dtheta,field.dy,field.sac"
+NEW = "%time,field.sys_time,field.q0,field.q1,field.dq0,field.dq1,field.sac0,field.u0"
+
+
+def ros_trial(n, x0=0.5, placeholder=True, new=True):
+    """Rows of one synthetic trial as the simulator exports them: clock from dt/2, hanging start."""
+    rows = [[0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.5]] if placeholder and new else []
+    for i in range(n):
+        st = (i + 0.5) / 60
+        rows.append([1000 + i, st, np.pi - 0.01 * i, x0 + 0.001 * i, -0.6, 0.06, 0.0, 0.25])
+    return [r if new else r[:7] for r in rows]
+
+
+def write_ros(path, trials, new=True):
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow((NEW if new else OLD).split(","))
+        for rows in trials:
+            w.writerows(rows)
+    return path
+
+
+@pytest.fixture
+def main(monkeypatch):
+    """cli.main with only the data-layer commands registered (other commands may not be importable yet)."""
+    monkeypatch.setattr(cli, "COMMANDS", {k: cli.COMMANDS[k] for k in ("validate", "import-ros")})
+    return cli.main
+
+
+# --- reading one export ---------------------------------------------------------------------------------
+
+
+def test_new_export_split_placeholder_and_repeats(tmp_path):
+    first = ros_trial(61)
+    first.insert(10, list(first[9]))            # a repeated sys_time row
+    path = write_ros(tmp_path / "two.csv", [first, ros_trial(31, x0=-1.0)])
+    trials = read_ros_export(path)
+    assert [len(tr.frame) for tr in trials] == [61, 31]
+    assert [tr.placeholder for tr in trials] == [True, True] and [tr.repeats for tr in trials] == [1, 0]
+    assert [tr.first_row for tr in trials] == [3, 66]        # header row 1, placeholder rows 2 and 65
+    a, b = trials[0].frame, trials[1].frame
+    assert list(a.columns) == ["t", "theta", "theta_dot", "x", "x_dot", "u"]
+    assert a["t"].iloc[0] == 0.0 and a["t"].iloc[-1] == pytest.approx(1.0) and b["t"].iloc[0] == 0.0
+    assert a["theta"].iloc[0] == pytest.approx(np.pi) and a["x"].iloc[0] == 0.5 and b["x"].iloc[0] == -1.0
+    assert (a["theta_dot"] == -0.6).all() and (a["x_dot"] == 0.06).all()
+    assert a["u"].isna().all()                  # field.u0 is not the acceleration command
+
+
+def test_old_export_has_no_placeholder(tmp_path):
+    path = write_ros(tmp_path / "old.csv", [ros_trial(20, new=False), ros_trial(20, new=False)], new=False)
+    trials = read_ros_export(path)
+    assert [len(tr.frame) for tr in trials] == [20, 20] and not any(tr.placeholder for tr in trials)
+
+
+def test_lone_placeholder_at_the_end_is_skipped_with_a_note(tmp_path):
+    path = write_ros(tmp_path / "stub.csv", [ros_trial(20), ros_trial(0)])
+    notes = []
+    assert len(read_ros_export(path, notes)) == 1
+    assert notes == [f"{path}: row 23: skipped trial 2, 0 sample(s) after cleaning (an attempt needs at least 2)."]
+
+
+def test_export_errors(tmp_path):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("time,theta\n1,2\n")
+    with pytest.raises(InputError) as exc:
+        read_ros_export(bad)
+    assert str(exc.value) == (f"{bad}: not a trep_omni_cart export; the header needs field.sys_time and either "
+                              f"field.theta,field.y,field.dtheta,field.dy or field.q0,field.q1,field.dq0,field.dq1.")
+    path = write_ros(tmp_path / "text.csv", [ros_trial(5)])
+    path.write_text(path.read_text().replace("0.5,", "half,", 1))
+    with pytest.raises(InputError) as exc:
+        read_ros_export(path)
+    assert str(exc.value) == f"{path}: row 3, column 'field.q1': 'half' is not a number."
+
+
+# --- writing and extending a study ------------------------------------------------------------------------
+
+
+def test_import_creates_then_extends_without_clobbering(tmp_path):
+    out = tmp_path / "study"
+    a = write_ros(tmp_path / "a.csv", [ros_trial(61), ros_trial(61)])
+    b = write_ros(tmp_path / "b.csv", [ros_trial(50)])
+    first = import_ros([a], out, "R01", 1)
+    assert [n for _, n in first.trials] == [1, 2]
+    before = (out / "trials" / "R01.csv").read_bytes()
+    import_ros([b], out, "R01", 1)                       # next free attempt: 3
+    import_ros([b], out, "R01", 2)
+    import_ros([a], out, "R02", 1)
+    after = (out / "trials" / "R01.csv").read_bytes()
+    assert after.startswith(before)
+    report = validate_study(out)
+    assert report.ok, report.errors
+    assert report.subjects == ["R01", "R02"] and report.attempts == 6
+    st = read_study(out)
+    assert st.subjects == ["R01", "R02"]
+    assert [(s, a) for s, a, _ in st.attempts("R01")] == [(1, 1), (1, 2), (1, 3), (2, 1)]
+    # protocol describes what was recorded: 2 sets, up to 3 attempts, 1 s long, the 50-sample trial 0.817 s
+    assert st.protocol == {"sets": 2, "attempts_per_set": 3, "attempt_length": 1.0,
+                           "success": {"theta": 0.4, "theta_dot": 0.75}, "length_tolerance": 0.184}
+    assert st.plant.speed_limit == 7.0 and st.plant.length == 2.0
+
+
+def test_attempt_clash_is_refused_and_nothing_is_written(tmp_path):
+    out = tmp_path / "study"
+    a = write_ros(tmp_path / "a.csv", [ros_trial(61), ros_trial(61)])
+    import_ros([a], out, "R01", 1)
+    before = {p.name: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    with pytest.raises(InputError) as exc:
+        import_ros([a], out, "R01", 1, attempt_start=2)
+    assert str(exc.value) == (f"{out / 'trials' / 'R01.csv'}: set 1 already holds attempt 2; choose another "
+                              f"--attempt-start (the next free one is 3) or another --set.")
+    assert {p.name: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
+
+
+def test_explicit_protocol_rejects_a_short_trial(tmp_path):
+    out = tmp_path / "study"
+    a = write_ros(tmp_path / "a.csv", [ros_trial(61), ros_trial(31)])
+    with pytest.raises(InputError) as exc:
+        import_ros([a], out, "R01", 1, attempt_length=1.0, length_tolerance=0.1)
+    assert str(exc.value) == (f"{out / 'trials' / 'R01.csv'}: set 1, attempt 2 (from row 63) lasts 0.5 s, shorter "
+                              f"than attempt_length 1 s minus length_tolerance 0.1 s in study.yaml.")
+    assert not out.exists()
+
+
+def test_limits_the_recording_exceeds_are_widened_with_a_note(tmp_path):
+    rows = ros_trial(61, x0=5.5)
+    rows[20][5] = 9.3                            # one x_dot sample at 9.3 m/s
+    path = write_ros(tmp_path / "fast.csv", [rows])
+    result = import_ros([path], tmp_path / "study", "R01", 1)
+    assert result.plant["speed_limit"] == 10.0 and result.plant["track_half_length"] == 6.0
+    assert result.notes[0] == (f"{path} (trial 1, t = 0.316667 s): |x_dot| reaches 9.3 m/s, over speed_limit 7 m/s; "
+                               f"study.yaml gets speed_limit: 10 so that the plant describes the rig.")
+    assert validate_study(tmp_path / "study").ok
+
+
+def test_import_is_deterministic_and_gzip_option(tmp_path):
+    a = write_ros(tmp_path / "a.csv", [ros_trial(61), ros_trial(40)])
+    for name in ("one", "two"):
+        import_ros([a], tmp_path / name, "R01", 1, gzip=True, name="same")
+    files = sorted(p.relative_to(tmp_path / "one") for p in (tmp_path / "one").rglob("*") if p.is_file())
+    assert [str(f) for f in files] == ["participants.csv", "study.yaml", "trials/R01.csv.gz"]
+    for f in files:
+        assert (tmp_path / "one" / f).read_bytes() == (tmp_path / "two" / f).read_bytes()
+    assert gzip.decompress((tmp_path / "one" / "trials" / "R01.csv.gz").read_bytes()).startswith(b"subject,set,")
+
+
+def test_cli_import_then_validate(tmp_path, main, capsys):
+    a = write_ros(tmp_path / "a.csv", [ros_trial(61)])
+    out = tmp_path / "study"
+    assert main(["import-ros", str(a), "--subject", "R01", "--set", "1", "--out", str(out)]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines == [f"{a} trial 1 (from row 3): 61 samples, 1.000 s -> set 1, attempt 1 (placeholder row dropped)",
+                     f"{out / 'trials' / 'R01.csv'}: attempts written: 1; protocol: sets 1, attempts_per_set 1, "
+                     f"attempt_length 1 s, length_tolerance 0 s.",
+                     f"{out}: study 'study' is valid: 1 subjects, 1 attempts, 61 rows."]
+    assert main(["import-ros", str(a), "--subject", "R01", "--set", "1", "--attempt-start", "1",
+                 "--out", str(out)]) == 2
+    assert capsys.readouterr().err == (f"ergimit import-ros: error: {out / 'trials' / 'R01.csv'}: set 1 already "
+                                       f"holds attempt 1; choose another --attempt-start (the next free one is 2) "
+                                       f"or another --set.\n")
+
+
+# --- the real recordings --------------------------------------------------------------------------------
+
+
+def clock_restarts(path):
+    """Trials in a raw export counted from the file itself: 1 + the times the simulation clock falls back."""
+    with open(path) as fh:
+        clock = [float(row["field.sys_time"]) for row in csv.DictReader(fh)]
+    return 1 + sum(b < a for a, b in zip(clock, clock[1:]))
+
+
+@needs_real
+def test_all_real_recordings_import_into_a_valid_study(tmp_path, main, capsys):
+    out = tmp_path / "real"
+    sets = {1: sorted((REAL / "timed-10").glob("*.csv")), 2: sorted((REAL / "successes").glob("*.csv"))}
+    for set_, files in sets.items():
+        assert main(["import-ros", *map(str, files), "--subject", "R01", "--set", str(set_), "--out", str(out)]) == 0
+    capsys.readouterr()
+    report = validate_study(out)
+    assert report.ok, report.errors
+    expected = {s: sum(clock_restarts(f) for f in files) for s, files in sets.items()}
+    assert expected == {1: 30, 2: 4}
+    frame = read_study(out).trials("R01")
+    counts = frame.groupby("set")["attempt"].nunique().to_dict()
+    assert counts == expected and report.attempts == sum(expected.values())
+    firsts = frame.groupby(["set", "attempt"]).head(1)
+    assert (firsts["t"] == 0).all()
+    placeholder = (frame["t"] == 0) & (frame["theta"] == 0) & (frame["x"] == 0)
+    assert not placeholder.any()
+    assert (np.abs(firsts["theta"] - np.pi) < 0.05).all()        # every attempt starts hanging
+    assert frame["theta"].min() < -100                           # kept unwrapped (one swing-up spins ~50 turns)
+    assert frame["u"].isna().all()
+    config = yaml.safe_load((out / "study.yaml").read_text())
+    assert config["plant"]["speed_limit"] >= frame["x_dot"].abs().max()
+    assert config["plant"]["track_half_length"] == 5.0 and frame["x"].abs().max() < 5.0
+
+
+@needs_real
+def test_u0_is_the_negated_previous_velocity_step_not_a_command():
+    """The fact behind leaving u empty: u0[i] = dq1[i-2] - dq1[i-1] in every row of every new-format file."""
+    for path in sorted((REAL / "timed-10").glob("*.csv")):
+        raw = pd.read_csv(path)
+        if "field.u0" not in raw:
+            continue
+        dq1, u0 = raw["field.dq1"].to_numpy(), raw["field.u0"].to_numpy()
+        inside = np.r_[False, False, np.diff(raw["field.sys_time"].to_numpy())[:-1] > 0]  # no clock restart
+        inside &= np.r_[False, False, np.diff(raw["field.sys_time"].to_numpy())[1:] > 0]
+        assert np.allclose(u0[inside], (np.r_[np.nan, np.nan, dq1[:-2]] - np.r_[np.nan, dq1[:-1]])[inside], atol=1e-5)
+
+
+def test_committed_example_study_validates():
+    report = validate_study(EXAMPLE)
+    assert report.ok, report.errors
+    assert report.subjects == ["R01"] and report.attempts == 34
+
+
+@needs_real
+def test_committed_example_is_what_the_importer_builds(tmp_path):
+    out = tmp_path / "example-real-operator"
+    import_ros(sorted((REAL / "timed-10").glob("*.csv")), out, "R01", 1, gzip=True)
+    import_ros(sorted((REAL / "successes").glob("*.csv")), out, "R01", 2)
+    for name in ("study.yaml", "participants.csv", "trials/R01.csv.gz"):
+        assert (out / name).read_bytes() == (EXAMPLE / name).read_bytes(), name
