@@ -1,0 +1,2 @@
+# Toy configuration for .ci/slurm/toy/Snakefile (stands in for config/small.yaml).
+parts: 4

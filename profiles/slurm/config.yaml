@@ -1,0 +1,37 @@
+# Run the DAG through SLURM: `snakemake --profile profiles/slurm` (Snakemake 9 with
+# snakemake-executor-plugin-slurm 2.x). Proven in CI on a single-node cluster (.ci/slurm/up.sh).
+# On a real cluster, override on the command line or in a copy of this file:
+#   partition        --default-resources slurm_partition=<name>   (here: `main`, the CI cluster's)
+#   account          --default-resources slurm_account=<name>     (else the plugin guesses it via sacct)
+#   status polling   --slurm-status-command sacct   where accounting (slurmdbd) exists; squeue only
+#                    sees jobs that slurmctld still remembers (MinJobAge, 300 s on the CI cluster).
+#   first check      --slurm-init-seconds-before-status-checks 40 (the plugin's default) spares
+#                    a busy slurmctld; 2 s suits short CI jobs.
+#   jobs             how many jobs may sit in the queue at once.
+# Run from the repository root, Snakemake loads profiles/default/ as well (the workflow profile) and
+# its keys win over the same keys here, so keys set in both must agree (tests/test_slurm_profile.py);
+# the command line wins over both, e.g. --latency-wait 120 for a slow shared filesystem.
+executor: slurm
+jobs: 8
+latency-wait: 30     # seconds for outputs to appear on a shared filesystem
+# sacct polling never finishes without accounting storage ("Slurm accounting storage is disabled").
+slurm-status-command: squeue
+slurm-init-seconds-before-status-checks: 2
+default-resources:
+  slurm_partition: main
+  runtime: 30          # minutes
+  mem_mb: 1000
+  cpus_per_task: 1
+# Per-rule resources, keyed by rule name (tests/test_slurm_profile.py checks the names against the
+# Snakefile). Left empty (null: `{}` would pass an empty --set-resources, which Snakemake rejects);
+# to be sized from measured runs (benchmarks/). Template:
+set-resources:
+#   simulate_study: {runtime: 10, mem_mb: 1000, cpus_per_task: 1}
+#   validate_study: {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+#   select_demos:   {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+#   learn:          {runtime: 10, mem_mb: 1000, cpus_per_task: 1}
+#   reconstruct:    {runtime: 30, mem_mb: 1000, cpus_per_task: 1}
+#   evaluate:       {runtime: 10, mem_mb: 1000, cpus_per_task: 1}
+#   stats:          {runtime: 10, mem_mb: 1000, cpus_per_task: 1}
+#   figures:        {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
+#   report:         {runtime: 10, mem_mb: 1000, cpus_per_task: 1}
