@@ -22,7 +22,7 @@ from .errors import InputError
 # ---------------------------------------------------------------------------------------------
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True)
 def cartpole_f(x, u, p, out):
     """Cart-pole drift plus input: theta_ddot = (g/l) sin th - b th_dot - (u/l) cos th, x_ddot = u.
 
