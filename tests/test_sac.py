@@ -127,3 +127,19 @@ def test_double_integrator_covers_a_two_peak_mixture_in_proportion():
     checkpoints = eps[[len(eps) // 6, len(eps) // 3, len(eps) // 2, len(eps) - 1]]
     assert np.all(np.diff(checkpoints) < 0)
     assert np.all((xy >= 0.0) & (xy <= 1.0))
+
+
+def test_definition_from_three_expert_demos_inverts_on_the_track():
+    """posonly from the optimal controller's three swing-up-and-balance demos reconstructs the skill."""
+    from ergimit.definitions import cartpole_features, learn
+    from ergimit.study.expert import expert_attempts
+    from ergimit.trajectories import Trajectory
+
+    plant = load_plant()
+    demos = [Trajectory(np.arange(len(X)) / plant.sample_rate, X, u[:, None], source=f"expert attempt {a}")
+             for _, a, X, u in expert_attempts(plant, seed=0) if a <= 3]
+    assert all(success_time(d) > 25.0 for d in demos)
+    definition = learn(cartpole_features(), demos)
+    run = reconstruct(definition, plant, 30.0, seed=0).trajectory
+    assert success_time(run) >= 20.0
+    assert np.abs(run.column("x")).max() <= plant.track_half_length

@@ -422,8 +422,8 @@ def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, replan_every, U0, lim,
             tp = t_past if memory else 0.0
             # q_per_horizon: q weighs epsilon per horizon's worth of trajectory, so the controller's
             # authority does not fade as the memory grows (the adjoint's factor becomes 2q/T).
-            q_eff = q * (tp + T) / T if q_per_horizon else q
-            J1, J, ok = sac_plan(sys_id, p, x, U, dt, lim, spec, c_past, tp, q_eff, R, barrier, gamma, beta,
+            scale = (tp + T) / T if q_per_horizon else 1.0
+            J1, J, ok = sac_plan(sys_id, p, x, U, dt, lim, spec, c_past, tp, q * scale, R, barrier, gamma, beta,
                                  lam0, omega, max_backtracks)
             if ok:
                 accepted += 1

@@ -35,11 +35,11 @@ class SACConfig:
     duration: float = 0.3          # s, initial action duration before backtracking
     omega: float = 0.55            # duration shrink factor per backtrack
     max_backtracks: int = 6
-    barrier_weight: float = 20.0   # weight of the quadratic walls that keep the state in its box
+    barrier_weight: float = 5.0    # weight of the quadratic walls that keep the state in its box
     memory: bool = True            # average over the trajectory so far (Mavrommati et al.)
     q_per_horizon: bool = True     # scale q by (t_i + T) / T: constant authority as memory grows
     explore: float = 1.0           # std of the seeded initial nominal control (breaks symmetry)
-    track_soft_margin: float = 4.5  # m (cart-pole): the barrier starts this far inside the track end
+    track_soft_margin: float = 3.5  # m (cart-pole): the barrier starts this far inside the track end
 
     def to_dict(self) -> dict:
         return asdict(self)
