@@ -6,7 +6,7 @@ was not recorded. Every reading error is one sentence naming the file, the row a
 
 from __future__ import annotations
 
-import io
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -102,11 +102,10 @@ def read_trajectory(path: str | Path, columns=CARTPOLE_COLUMNS, optional=("u",))
 
 def format_rows(columns, data: np.ndarray) -> str:
     """CSV text with a fixed float format, so that the same numbers always give the same bytes."""
-    buf = io.StringIO()
-    buf.write(",".join(columns) + "\n")
-    for row in data:
-        buf.write(",".join("" if not np.isfinite(v) else repr(float(v)) for v in row) + "\n")
-    return buf.getvalue()
+    lines = [",".join(columns)]
+    for row in np.asarray(data, float).tolist():
+        lines.append(",".join(repr(v) if math.isfinite(v) else "" for v in row))
+    return "\n".join(lines) + "\n"
 
 
 def write_trajectory(path: str | Path, traj: Trajectory) -> None:

@@ -66,8 +66,8 @@ def test_new_export_split_placeholder_and_repeats(tmp_path):
     a, b = trials[0].frame, trials[1].frame
     assert list(a.columns) == ["t", "theta", "theta_dot", "x", "x_dot", "u"]
     assert a["t"].iloc[0] == 0.0 and a["t"].iloc[-1] == pytest.approx(1.0) and b["t"].iloc[0] == 0.0
-    assert a["theta"].iloc[0] == pytest.approx(np.pi) and a["x"].iloc[0] == 0.5 and b["x"].iloc[0] == -1.0
-    assert (a["theta_dot"] == -0.6).all() and (a["x_dot"] == 0.06).all()
+    assert a["theta"].iloc[0] == pytest.approx(np.pi) and a["x"].iloc[0] == -0.5 and b["x"].iloc[0] == 1.0  # cart axis negated (RIG_SIGN)
+    assert (a["theta_dot"] == -0.6).all() and (a["x_dot"] == -0.06).all()  # cart axis negated
     assert a["u"].isna().all()                  # field.u0 is not the acceleration command
 
 

@@ -102,7 +102,7 @@ def write_trials(path: str | Path, frame: pd.DataFrame) -> None:
     if kind == ".csv":
         atomic_write_text(path, text)
     else:
-        _atomic_write_bytes(path, gzip.compress(text.encode(), mtime=0))
+        _atomic_write_bytes(path, gzip.compress(text.encode(), compresslevel=6, mtime=0))
 
 
 def write_participants(folder: str | Path, participants: pd.DataFrame) -> None:

@@ -6,7 +6,8 @@ hold several trials back to back (the simulation clock falls back), rows can rep
 and newer files start each trial with an all-zero placeholder row before the simulator runs.
 
 What the importer writes, and why:
-- theta, x, theta_dot, x_dot as recorded (theta unwrapped), t from 0 at each trial's first sample;
+- theta and theta_dot as recorded (theta unwrapped), x and x_dot negated (the rig's cart axis points
+  the other way, see RIG_SIGN), t from 0 at each trial's first sample;
 - `u` empty: `field.u0` is not the cart acceleration command. In every recording it equals the
   previous step's change of the recorded cart velocity, negated (u0[i] = dq1[i-2] - dq1[i-1], m/s);
 - the plant of study.yaml describes the rig: the nominal plant (default ergimit/data/cartpole.yaml,
@@ -40,6 +41,10 @@ VARIANTS = (
     {"field.q0": "theta", "field.q1": "x", "field.dq0": "theta_dot", "field.dq1": "x_dot"},
 )
 STATE = ("theta", "theta_dot", "x", "x_dot")
+# The rig's cart axis points the other way: its recordings obey theta_ddot = w0^2 sin(theta) - b theta_dot
+# + (x_ddot / l) cos(theta) (correlation 0.9996 on pump.csv and pump1.csv, against -0.997 for ergimit's
+# "- (u / l) cos(theta)"), so x and x_dot are negated to put them on the plant's axis.
+RIG_SIGN = {"theta": 1.0, "theta_dot": 1.0, "x": -1.0, "x_dot": -1.0}
 PHYSICAL_KEYS = ("mass", "length", "damping", "gravity", "sample_rate")
 
 
@@ -98,7 +103,8 @@ def read_ros_export(path: str | Path, notes: list[str] | None = None) -> list[Ro
                 notes.append(f"{path}: row {a + 2}: skipped trial {index}, {len(rows)} sample(s) after "
                              f"cleaning (an attempt needs at least 2).")
             continue
-        frame = pd.DataFrame({"t": clock[rows] - clock[rows[0]], **{s: values[s][rows] for s in STATE},
+        frame = pd.DataFrame({"t": clock[rows] - clock[rows[0]],
+                              **{s: RIG_SIGN[s] * values[s][rows] for s in STATE},
                               "u": np.full(len(rows), np.nan)})
         trials.append(RosTrial(path, index, int(rows[0]) + 2, frame, repeats, bool(placeholder)))
     return trials
