@@ -1,0 +1,48 @@
+"""The ergimit study pipeline: raw cart-pole logs -> validated study -> demonstrations per subject ->
+task definitions (posonly, negonly, posneg; the expert's) -> ergodic SAC reconstructions -> metrics ->
+statistics -> figures -> per-subject reports and results/summary.md (Kalinowska et al., ICRA 2021).
+
+    snakemake --cores all                                      # the embedded simulated study
+    snakemake --cores 2 --configfile config/small.yaml         # 3 subjects, a short horizon
+    snakemake --cores all --config raw_dir=PATH [results_dir=OUT]   # another study folder
+    snakemake --report report.zip                              # Snakemake's report of every figure
+
+Rules are thin `python -m ergimit ...` calls; the logic lives in the ergimit package.
+"""
+
+
+configfile: f"{workflow.basedir}/config/config.yaml"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/study.smk"
+include: "workflow/rules/select.smk"
+include: "workflow/rules/learn.smk"
+include: "workflow/rules/reconstruct.smk"
+include: "workflow/rules/evaluate.smk"
+include: "workflow/rules/stats.smk"
+include: "workflow/rules/figures.smk"
+include: "workflow/rules/report.smk"
+include: "workflow/rules/arm.smk"
+
+
+localrules:
+    all,
+    cartpole_all,
+
+
+rule cartpole_all:
+    input:
+        f"{R}/metrics.csv",
+        f"{R}/stats/comparisons.csv",
+        multiext(f"{R}/figures/fig", "2.png", "3.png", "4.png"),
+        f"{R}/summary.md",
+        f"{R}/report/index.html",
+        SUBJECT_PAGES,
+
+
+rule all:
+    input:
+        rules.cartpole_all.input,
+        ARM_OUTPUTS,
+    default_target: True

@@ -1,0 +1,52 @@
+# The study pipeline's configuration (checked against workflow/schemas/config.schema.yaml at start-up).
+# The default reproduces the paper's cart-pole study on 24 simulated participants:
+#   snakemake --cores all
+# Analyse another study folder in the raw format (data/raw/README.md) instead:
+#   snakemake --cores all --config raw_dir=PATH [results_dir=OUT]
+
+# The study to analyse; null: simulate one (simulation:) into <results_dir>/raw/simulated.
+raw_dir: null
+# The expert demonstrations (a study folder with one subject `expert`); null: simulate them (expert:).
+expert_dir: null
+results_dir: results
+
+simulation:            # the embedded simulated participants (python -m ergimit simulate-study)
+  seed: 2021
+  subjects: 24
+  sets: 3
+  attempts: 30         # per set
+  duration: 30.0       # s per attempt
+
+expert:                # the simulated expert study (3 optimal-controller positives, 3 deliberate failures)
+  seed: 2021
+
+selection:             # the paper's rule: best 3 of set 3 as positives, 3 unsuccessful of set 1 as negatives
+  positives: {set: 3, count: 3, require_success: true}
+  negatives: {set: 1, count: 3}
+
+features:              # the task space (theta, theta_dot): basis order and the theta_dot box
+  K: 8
+  theta_dot_max: 10.0
+
+learning:
+  negative_weight: 0.5   # gamma in phi = (P - gamma N) / (1 - gamma)
+
+reconstruction:        # ergodic SAC from the hanging start
+  duration: 30.0       # s
+  seeds: [0, 1, 2]
+  sac: {}              # overrides of ergimit.control.sac.SACConfig, e.g. {q: 1.0e5, horizon: 2.0}
+
+figures:
+  example_subject: S06   # Fig. 3's subject (the paper's Subject 6); else the first with all three definitions
+
+arm:                   # the robot-arm tasks (paper §IV): scripted demos, definitions over (x, y), runs on the arm
+  demo_seed: 0         # the scripted keyboard operator of the demonstrations (python -m ergimit arm-demos)
+  seed: 0              # random starts and planner seeds of the runs (run r starts alike for every definition)
+  runs: 10             # per definition and task
+  duration: {reaching: 25.0, cleaning: 60.0}   # s per run
+  K: 8                 # basis order per dimension over (x, y)
+  negative_weight: 0.5 # gamma in phi = (P - gamma N) / (1 - gamma)
+  speed_limit: 0.1     # m/s per axis, the planner's double integrator
+  accel_limit: 0.5     # m/s^2 per axis
+  sac: {}              # overrides of the arm's SAC settings (ergimit/arm/plan.py ARM_SAC), e.g. {horizon: 1.5}
+  figure_run: 1        # the run drawn in Figs. 5 and 6

@@ -1,0 +1,72 @@
+"""`arm-run`: posonly, negonly and posneg definitions from an arm demos folder, N planned runs each on the arm.
+
+    python -m ergimit arm-run --task cleaning --demos DEMOS --runs 10 --seed 0 --duration 60 --out OUT
+
+Writes the batch folder OUT (definitions/, runs/, metrics.csv, tracking.csv, details.csv,
+manifest.json; see ergimit/arm/runs.py), built beside OUT and swapped in whole.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from ..arm.tasks import TASKS
+from ..errors import InputError
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--task", required=True, choices=sorted(TASKS), help="which arm task")
+    parser.add_argument("--demos", required=True, type=Path, help="demonstrations folder (python -m ergimit arm-demos)")
+    parser.add_argument("--runs", type=int, default=10, help="runs per definition, from random starts (default 10)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the starts and the planner (>= 0, default 0)")
+    parser.add_argument("--duration", type=float, required=True, help="seconds per run")
+    parser.add_argument("--K", type=int, default=None, help="highest basis order per dimension (default 8)")
+    parser.add_argument("--negative-weight", type=float, default=None, help="gamma in (P - gamma N)/(1 - gamma)")
+    parser.add_argument("--speed-limit", type=float, default=None, help="planner speed limit per axis (m/s)")
+    parser.add_argument("--accel-limit", type=float, default=None, help="planner acceleration limit per axis (m/s^2)")
+    parser.add_argument("--sac", default=None, metavar="JSON",
+                        help='overrides of the arm SAC settings as a JSON object, e.g. \'{"horizon": 1.5}\'')
+    parser.add_argument("--out", required=True, type=Path, help="output folder (replaced if it holds an earlier batch)")
+
+
+def planner_from_args(args):
+    """The ArmPlanner of the command-line options (defaults where not given)."""
+    from dataclasses import fields, replace
+
+    from ..arm.plan import ArmPlanner
+    from ..control.sac import SACConfig
+
+    planner = ArmPlanner()
+    overrides = {k: getattr(args, k) for k in ("K", "negative_weight", "speed_limit", "accel_limit")
+                 if getattr(args, k) is not None}
+    for key, value in overrides.items():
+        if value <= 0 and key != "negative_weight":
+            raise InputError(f"--{key.replace('_', '-')} must be positive, got {value}.")
+    if args.sac:
+        try:
+            sac = json.loads(args.sac)
+        except json.JSONDecodeError as exc:
+            raise InputError(f"--sac: not valid JSON ({exc.msg} at character {exc.pos}).") from None
+        known = {f.name for f in fields(SACConfig)}
+        if not isinstance(sac, dict) or set(sac) - known:
+            bad = sorted(set(sac) - known) if isinstance(sac, dict) else [type(sac).__name__]
+            raise InputError(f"--sac: must be an object with SACConfig fields; unknown {', '.join(map(str, bad))}.")
+        overrides["sac"] = replace(planner.sac, **sac)
+    return replace(planner, **overrides)
+
+
+def run(args) -> int:
+    from ..arm.runs import run_batch, write_batch
+    from ..arm.tasks import get_task
+
+    if args.seed < 0:
+        raise InputError(f"--seed must be a non-negative integer, got {args.seed}.")
+    task = get_task(args.task)
+    batch = run_batch(task, args.demos, args.runs, args.seed, args.duration, planner_from_args(args))
+    write_batch(batch, args.out, args.demos)
+    collided = sum(r.score.collided for r in batch.runs)
+    print(f"{args.out}: {len(batch.runs)} {task.name} runs of {args.duration:g} s "
+          f"({args.runs} per definition), {collided} with contact; {batch.wall_time:.1f} s wall time.")
+    return 0

@@ -1,0 +1,41 @@
+"""`python -m ergimit metrics --selection SEL.csv... --reconstructions DIR... --study STUDY --out metrics.csv`.
+
+Evaluates every selected demonstration and every reconstruction (success time in the study's success
+set, ergodic metric against the true task under the pipeline's basis) into the results contract's table.
+"""
+
+from __future__ import annotations
+
+
+def add_arguments(p) -> None:
+    p.add_argument("--selection", nargs="+", required=True, metavar="SEL.csv", help="each subject's selection.csv")
+    p.add_argument("--reconstructions", nargs="*", default=[], metavar="DIR",
+                   help="reconstruction folders, named after their subject (results/reconstructions/<subject>)")
+    p.add_argument("--study", required=True, metavar="STUDY", help="study folder whose protocol defines success")
+    p.add_argument("--K", type=int, default=8, help="highest basis order per dimension of the metric (default 8)")
+    p.add_argument("--theta-dot-max", type=float, default=10.0, help="theta_dot half-width of the box (rad/s)")
+    p.add_argument("--out", required=True, metavar="metrics.csv")
+
+
+def run(args) -> int:
+    from pathlib import Path
+
+    from ..definitions import cartpole_features
+    from ..errors import InputError
+    from ..study.format import read_study
+    from ..study.results import subject_metrics, write_metrics
+    from ..study.select import read_selection, study_success
+
+    success = study_success(read_study(args.study))
+    space = cartpole_features(args.theta_dot_max, args.K)
+    folders = {Path(d).name: d for d in args.reconstructions}
+    rows = []
+    for sel in args.selection:
+        subject = read_selection(sel).subject
+        rows += subject_metrics(sel, folders.pop(subject, None), space, success)
+    if folders:
+        raise InputError(f"--reconstructions {', '.join(folders.values())}: no selection.csv given for "
+                         f"subject {', '.join(folders)}.")
+    write_metrics(args.out, rows)
+    print(f"wrote {args.out}: {len(rows)} trajectories of {len(args.selection)} subjects")
+    return 0

@@ -1,0 +1,1 @@
+"""Reports of the study: HTML pages (a subject each, and an index) and results/summary.md."""

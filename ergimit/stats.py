@@ -1,0 +1,130 @@
+"""The study's statistics (method.md §5): paired comparisons of reconstructions with demonstrations.
+
+Per subject and outcome, "demos" is the mean over the subject's selected positive demonstrations (the
+best attempts it was learned from) and a definition's value is the mean over its reconstruction seeds.
+Each comparison a vs b pairs subjects that have both values and reports the paired t (df, two-sided p,
+mean difference a - b with its 95 % CI, Cohen's d_z = mean(d) / sd(d)), the Wilcoxon signed-rank test
+(zeros dropped) with the matched-pairs rank-biserial r = (R+ - R-) / (R+ + R-), the Holm-adjusted paired
+p over the whole table (the family), and the Welch t on the two unpaired samples, which is how the paper's
+printed figures read (method.md §5). Degenerate input (fewer than 2 pairs, zero variance) gives NaN and a
+note, never an exception. scipy and statsmodels do every distribution.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import warnings
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+from statsmodels.stats.multitest import multipletests
+
+# outcome -> +1 if higher is better, -1 if lower is better
+OUTCOMES = {"success_time_s": +1, "ergodic_metric": -1}
+GROUPS = {"demos": "demo_pos", "demo_neg": "demo_neg", "posonly": "posonly", "negonly": "negonly",
+          "posneg": "posneg", "expert": "expert"}   # per-subject value -> metrics.csv source
+COMPARISONS = (("posonly_vs_demos", "posonly", "demos"), ("posneg_vs_demos", "posneg", "demos"),
+               ("posneg_vs_posonly", "posneg", "posonly"), ("negonly_vs_demos", "negonly", "demos"))
+TEST_FIELDS = ("n_pairs", "mean_a", "mean_b", "mean_diff", "ci_low", "ci_high", "t", "df", "p", "cohen_dz",
+               "wilcoxon_W", "wilcoxon_p", "rank_biserial_r", "welch_t", "welch_df", "welch_p")
+COMPARISON_COLUMNS = ("comparison", "outcome", "better", "a", "b", "n_subjects", "n_excluded", "excluded",
+                      "n_pairs", "mean_a", "mean_b", "mean_diff", "ci_low", "ci_high", "t", "df", "p", "cohen_dz",
+                      "wilcoxon_W", "wilcoxon_p", "rank_biserial_r", "p_holm", "welch_t", "welch_df", "welch_p",
+                      "note")
+VALUE_COLUMNS = ("subject", "outcome") + tuple(GROUPS)
+
+
+def subject_values(metrics: pd.DataFrame, subjects: list[str]) -> pd.DataFrame:
+    """One row per (subject, outcome) with each group's mean (NaN where the subject has none)."""
+    means = metrics.groupby(["subject", "source"], sort=False)[list(OUTCOMES)].mean()
+    rows = []
+    for subject in subjects:
+        for outcome in OUTCOMES:
+            row = {"subject": subject, "outcome": outcome}
+            for group, source in GROUPS.items():
+                row[group] = float(means.loc[(subject, source), outcome]) if (subject, source) in means.index else np.nan
+            rows.append(row)
+    return pd.DataFrame(rows, columns=list(VALUE_COLUMNS))
+
+
+def paired_test(a, b) -> dict:
+    """Every TEST_FIELDS number of the paired comparison a vs b (equal-length arrays), and a note."""
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    d = a - b
+    n = int(d.size)
+    out = dict.fromkeys(TEST_FIELDS, np.nan)
+    out["n_pairs"] = n
+    notes = []
+    if n:
+        out.update(mean_a=a.mean(), mean_b=b.mean(), mean_diff=d.mean())
+    if n < 2:
+        out["note"] = f"{n} pair{'s' if n != 1 else ''}: the tests need at least 2"
+        return out
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)   # degenerate cases are noted below instead
+        if np.std(d) == 0:
+            notes.append("the differences have zero variance: no paired t, CI or d_z")
+        else:
+            res = stats.ttest_rel(a, b)
+            ci = res.confidence_interval(0.95)
+            out.update(t=res.statistic, df=float(res.df), p=res.pvalue, ci_low=ci.low, ci_high=ci.high,
+                       cohen_dz=d.mean() / d.std(ddof=1))
+        nonzero = d[d != 0]
+        if nonzero.size == 0:
+            notes.append("all differences are zero: no Wilcoxon test")
+        else:
+            w = stats.wilcoxon(a, b, zero_method="wilcox")
+            ranks = stats.rankdata(np.abs(nonzero))
+            out.update(wilcoxon_W=w.statistic, wilcoxon_p=w.pvalue,
+                       rank_biserial_r=(ranks[nonzero > 0].sum() - ranks[nonzero < 0].sum()) / ranks.sum())
+        if np.std(a) == 0 and np.std(b) == 0:
+            notes.append("both samples have zero variance: no Welch t")
+        else:
+            welch = stats.ttest_ind(a, b, equal_var=False)
+            out.update(welch_t=welch.statistic, welch_df=welch.df, welch_p=welch.pvalue)
+    out["note"] = "; ".join(notes)
+    return out
+
+
+def compare(values: pd.DataFrame, subjects: list[str]) -> pd.DataFrame:
+    """The comparisons table (COMPARISON_COLUMNS) over `subjects`, Holm-adjusted over all its rows."""
+    rows = []
+    for name, a, b in COMPARISONS:
+        for outcome, sign in OUTCOMES.items():
+            v = values[(values["outcome"] == outcome) & values["subject"].isin(subjects)].set_index("subject")
+            v = v.reindex(subjects)
+            both = v[a].notna() & v[b].notna()
+            excluded = [f"{s}: no {'/'.join(g for g in (a, b) if np.isnan(v.loc[s, g]))}"
+                        for s in subjects if not both[s]]
+            test = paired_test(v.loc[both, a], v.loc[both, b])
+            rows.append({"comparison": name, "outcome": outcome, "better": "higher" if sign > 0 else "lower",
+                         "a": a, "b": b, "n_subjects": len(subjects), "n_excluded": len(excluded),
+                         "excluded": "; ".join(excluded), **test})
+    table = pd.DataFrame(rows)
+    table["p_holm"] = holm(table["p"].to_numpy(float))
+    return table[list(COMPARISON_COLUMNS)]
+
+
+def holm(p: np.ndarray) -> np.ndarray:
+    """Holm-adjusted p-values of the finite entries (statsmodels); NaN stays NaN."""
+    out = np.full(p.shape, np.nan)
+    ok = np.isfinite(p)
+    if ok.any():
+        out[ok] = multipletests(p[ok], method="holm")[1]
+    return out
+
+
+def format_table(frame: pd.DataFrame) -> str:
+    """CSV text with floats as repr and NaN as an empty cell (same numbers, same bytes)."""
+    def cell(v):
+        if isinstance(v, (float, np.floating)):
+            return repr(float(v)) if np.isfinite(v) else ""
+        return str(v)
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(frame.columns)
+    for row in frame.itertuples(index=False):
+        w.writerow([cell(v) for v in row])
+    return buf.getvalue()

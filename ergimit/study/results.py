@@ -1,0 +1,119 @@
+"""The pipeline's results contract: reconstruction file names and the metrics table.
+
+- `reconstructions/<subject>/<definition>_<seed>.csv`: trajectory CSVs (t,theta,theta_dot,x,x_dot,u);
+- `metrics.csv`: one row per evaluated trajectory, METRICS_COLUMNS; `source` is one of SOURCES, `item`
+  names the attempt of a demonstration (s<set>a<attempt>) or the seed of a reconstruction.
+Both outcomes come from `ergimit.evaluation`: success time in the study's success set, and the ergodic
+metric against the true task definition (a delta at the upright) under the pipeline's one basis.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import re
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from ..definitions import FeatureSpace, TaskDefinition, upright
+from ..errors import InputError
+from ..evaluation import ergodic_metric_of, success_time
+from ..trajectories import Trajectory, atomic_write_text, read_trajectory
+from .select import demo_paths, read_selection
+
+METRICS_COLUMNS = ("subject", "source", "item", "success_time_s", "ergodic_metric")
+DEMO_SOURCES = {"positive": "demo_pos", "negative": "demo_neg"}
+DEFINITION_SOURCES = ("posonly", "negonly", "posneg", "expert")
+SOURCES = tuple(DEMO_SOURCES.values()) + DEFINITION_SOURCES
+_RECONSTRUCTION = re.compile(r"^(?P<definition>[a-z]+)_(?P<seed>\d+)\.csv$")
+
+
+def reconstruction_name(definition: str, seed: int) -> str:
+    return f"{definition}_{int(seed)}.csv"
+
+
+def reconstruction_files(folder: str | Path) -> list[tuple[str, int, Path]]:
+    """(definition, seed, path) of a subject's reconstructions, by definition (SOURCES order) then seed."""
+    found = []
+    for p in Path(folder).iterdir():
+        m = _RECONSTRUCTION.match(p.name)
+        if m and m["definition"] in DEFINITION_SOURCES:
+            found.append((m["definition"], int(m["seed"]), p))
+    return sorted(found, key=lambda f: (DEFINITION_SOURCES.index(f[0]), f[1]))
+
+
+def subject_metrics(selection_csv: str | Path, reconstruction_dir: str | Path | None, space: FeatureSpace,
+                    success: tuple[float, float]) -> list[tuple]:
+    """Metric rows of one subject: its demonstrations (positive, then negative), then its reconstructions."""
+    truth = upright(space)
+    subject = read_selection(selection_csv).subject
+
+    def row(source, item, path):
+        traj = read_trajectory(path)
+        return (subject, source, item, success_time(traj, *success), ergodic_metric_of(traj, truth))
+
+    rows = [row(source, Path(p).stem, p) for role, source in DEMO_SOURCES.items()
+            for p in demo_paths(selection_csv, role)]
+    if reconstruction_dir is not None:
+        rows += [row(d, str(seed), p) for d, seed, p in reconstruction_files(reconstruction_dir)]
+    return rows
+
+
+def write_metrics(path: str | Path, rows: list[tuple]) -> None:
+    """metrics.csv with floats written as repr (same numbers, same bytes)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(METRICS_COLUMNS)
+    for subject, source, item, st, em in rows:
+        w.writerow([subject, source, item, repr(float(st)), repr(float(em))])
+    atomic_write_text(path, buf.getvalue())
+
+
+def read_metrics(path: str | Path) -> pd.DataFrame:
+    """metrics.csv as a frame (subject, source, item as text), checked against the contract."""
+    path = Path(path)
+    try:
+        frame = pd.read_csv(path, dtype={"subject": str, "source": str, "item": str}, keep_default_na=False)
+    except (OSError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+        raise InputError(f"{path}: cannot read the metrics table ({exc}).") from None
+    if list(frame.columns) != list(METRICS_COLUMNS):
+        raise InputError(f"{path}: the header must be {','.join(METRICS_COLUMNS)}.")
+    bad = ~frame["source"].isin(SOURCES)
+    if bad.any():
+        i = int(np.flatnonzero(bad.to_numpy())[0])
+        raise InputError(f"{path}: row {i + 2}, column 'source': {frame['source'].iloc[i]!r} is not one of "
+                         f"{', '.join(SOURCES)}.")
+    for c in ("success_time_s", "ergodic_metric"):
+        frame[c] = pd.to_numeric(frame[c], errors="raise").astype(float)
+    return frame
+
+
+def load_reconstructions(*folders: str | Path) -> dict[str, dict[int, Trajectory]]:
+    """A subject's reconstructions (none or one folder) as {definition: {seed: Trajectory}}."""
+    out: dict[str, dict] = {}
+    for folder in folders:
+        for definition, seed, path in reconstruction_files(folder):
+            out.setdefault(definition, {})[seed] = read_trajectory(path)
+    return out
+
+
+def load_definitions(paths) -> dict[str, TaskDefinition]:
+    """Task definition files by name (the file's stem: posonly, negonly, posneg, expert)."""
+    return {Path(p).stem: TaskDefinition.load(p) for p in paths}
+
+
+def subject_panels(selection_csv: str | Path, definition_files, reconstruction_dirs=()) -> dict:
+    """{definition: (TaskDefinition | None, first seed's reconstruction | None, note)} of one subject, in
+    plan order: the per-subject and Fig. 3 figures draw one column each."""
+    selection = read_selection(selection_csv)
+    definitions = load_definitions(definition_files)
+    runs = load_reconstructions(*reconstruction_dirs)
+    panels = {}
+    for name, reason in selection.definitions().items():
+        seeds = runs.get(name, {})
+        first = seeds[min(seeds)] if seeds else None
+        note = reason or (f"seed {min(seeds)} of {len(seeds)} shown" if seeds else "not reconstructed")
+        panels[name] = (definitions.get(name) if reason is None else None, first, note)
+    return panels

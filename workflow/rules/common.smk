@@ -1,0 +1,131 @@
+"""Helpers of the study pipeline (no rules here): the checked config, the study folders and subjects, and
+the plan read from the select_demos checkpoint: a subject's task definitions once its demonstrations are
+selected (a subject short of demos gets fewer definitions, never a failed job)."""
+
+from pathlib import Path
+
+from snakemake.exceptions import WorkflowError
+from snakemake.utils import validate
+
+from ergimit.errors import InputError
+from ergimit.study.format import read_table
+from ergimit.study.select import EXPERT, EXPERT_DEFINITIONS, SUBJECT_DEFINITIONS, demo_paths, read_selection
+from ergimit.study.simulate import subject_ids
+
+
+def check_config():
+    """Validate the config against the schema (filling defaults); a broken rule is one sentence."""
+    try:
+        validate(config, "../schemas/config.schema.yaml")
+    except WorkflowError as exc:
+        error = exc.__context__  # the jsonschema ValidationError that snakemake re-raised
+        if not hasattr(error, "absolute_path"):
+            raise
+        where = ".".join(str(p) for p in error.absolute_path) or "(top level)"
+        raise WorkflowError(f"config {where}: {error.message} (the rules are in "
+                            f"workflow/schemas/config.schema.yaml).") from None
+
+
+check_config()
+
+R = config["results_dir"].rstrip("/")
+LOGS = f"{R}/logs"
+ENV = "../envs/ergimit.yaml"
+SEEDS = config["reconstruction"]["seeds"]
+FEATURES = "--K {K} --theta-dot-max {theta_dot_max}".format(**config["features"])
+
+for key in ("raw_dir", "expert_dir"):
+    if config[key] is not None and not Path(config[key]).is_dir():
+        raise WorkflowError(f"config {key}: {config[key]!r} is not a folder; give a study folder in the raw "
+                            f"format (data/raw/README.md), or null to simulate one.")
+
+# study -> its folder: given by the config, or simulated into the results (rules simulate_*)
+STUDY = {"study": config["raw_dir"] or f"{R}/raw/simulated", "expert": config["expert_dir"] or f"{R}/raw/expert"}
+
+
+def study_of(subject):
+    return "expert" if subject == EXPERT else "study"
+
+
+def study_dir(wildcards):
+    return STUDY[study_of(wildcards.subject)]
+
+
+def read_subjects():
+    """The study's subjects, known when the workflow is parsed: S01..SN of the simulated study, else the
+    subject column of the study's participants.csv (validate_study checks everything else first)."""
+    if config["raw_dir"] is None:
+        return subject_ids(config["simulation"]["subjects"])
+    try:
+        table = read_table(Path(config["raw_dir"]) / "participants.csv", text_columns=None)
+    except InputError as exc:
+        raise WorkflowError(f"config raw_dir: {exc} Check the study with python -m ergimit validate "
+                            f"{config['raw_dir']}.") from None
+    if "subject" not in table.columns:
+        raise WorkflowError(f"{config['raw_dir']}/participants.csv: missing column 'subject'.")
+    subjects = list(dict.fromkeys(table["subject"]))
+    if EXPERT in subjects:
+        raise WorkflowError(f"{config['raw_dir']}/participants.csv: a subject is named {EXPERT!r}, the name "
+                            f"reserved for the expert demonstrations; rename it in participants.csv and trials/.")
+    return subjects
+
+
+SUBJECTS = read_subjects()
+ALL_SUBJECTS = SUBJECTS + [EXPERT]
+SUBJECT_PAGES = [f"{R}/report/{s}.html" for s in ALL_SUBJECTS]
+
+
+def selection_table(subject):
+    """A subject's selection.csv. Every rule that reads a subject's plan names it as a plain input too, so
+    that the job depends on the select_demos checkpoint even while its other inputs are pending."""
+    return f"{R}/selection/{subject}/selection.csv"
+
+
+def definitions(subject):
+    """The task definitions a subject's selection allows (known once select_demos has run for it)."""
+    return read_selection(checkpoints.select_demos.get(subject=subject).output.table).learnable()
+
+
+def definition_files(subject):
+    return [f"{R}/definitions/{subject}/{d}.json" for d in definitions(subject)]
+
+
+def reconstruction_dirs(subject):
+    """[the subject's reconstruction folder], or [] if it has no definition to reconstruct."""
+    return [f"{R}/reconstructions/{subject}"] if definitions(subject) else []
+
+
+def learn_arguments(wildcards, input):
+    """The demos of one definition as `learn` arguments: positives, --negative ..., --uniform (negonly)."""
+    plan = EXPERT_DEFINITIONS if wildcards.subject == EXPERT else SUBJECT_DEFINITIONS
+    if wildcards.definition not in plan:
+        raise WorkflowError(f"no task definition {wildcards.definition!r} for subject {wildcards.subject!r}; "
+                            f"it has {', '.join(plan)}.")
+    table = input.table
+    roles = plan[wildcards.definition]
+    args = [str(p) for p in demo_paths(table, "positive")] if "positive" in roles else []
+    if "negative" in roles:
+        args += ["--negative"] + [str(p) for p in demo_paths(table, "negative")]
+        if "positive" not in roles:
+            args.append("--uniform")
+    return " ".join(args)
+
+
+def example_subject():
+    """Fig. 3's subject: the configured one if it has all three definitions, else the first that does
+    (else the first subject), so that the figure never depends on anything but the study and the config."""
+    full = [s for s in SUBJECTS if len(definitions(s)) == len(SUBJECT_DEFINITIONS)]
+    wanted = config["figures"]["example_subject"]
+    return wanted if wanted in full else (full or SUBJECTS)[0]
+
+
+def selection_arguments():
+    pos, neg = config["selection"]["positives"], config["selection"]["negatives"]
+    return (f"--positive-set {pos['set']} --positives {pos['count']} --negative-set {neg['set']} "
+            f"--negatives {neg['count']}" + ("" if pos["require_success"] else " --allow-unsuccessful-positives"))
+
+
+def sac_arguments():
+    sac = config["reconstruction"]["sac"]
+    return ("--sac " + " ".join(f"{k}={v}" for k, v in sorted(sac.items()))) if sac else ""
+

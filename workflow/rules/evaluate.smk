@@ -1,0 +1,20 @@
+"""Both outcomes of every demonstration and reconstruction: results/metrics.csv (the results contract)."""
+
+
+rule evaluate:
+    input:
+        tables=[selection_table(s) for s in ALL_SUBJECTS],
+        demos=[f"{R}/selection/{s}/demos" for s in ALL_SUBJECTS],
+        reconstructions=lambda wildcards: [d for s in ALL_SUBJECTS for d in reconstruction_dirs(s)],
+        study=STUDY["study"],
+    output:
+        f"{R}/metrics.csv",
+    params:
+        features=FEATURES,
+    log:
+        f"{LOGS}/evaluate.log",
+    conda:
+        ENV
+    shell:
+        "python -m ergimit metrics --selection {input.tables} --reconstructions {input.reconstructions}"
+        " --study {input.study} {params.features} --out {output} > {log} 2>&1"

@@ -1,0 +1,54 @@
+"""Figures (ergimit/figures/, one style): the paper's Figs. 2-4, and two figures a subject for its page."""
+
+
+rule figures:
+    input:
+        example_selection=lambda wildcards: selection_table(example_subject()),
+        example_definitions=lambda wildcards: definition_files(example_subject()),
+        example_reconstructions=lambda wildcards: reconstruction_dirs(example_subject()),
+        tables=[selection_table(s) for s in SUBJECTS],
+        study=STUDY["study"],
+        expert_definition=f"{R}/definitions/{EXPERT}/expert.json",
+        expert_reconstructions=f"{R}/reconstructions/{EXPERT}",
+        values=f"{R}/stats/subjects.csv",
+        comparisons=f"{R}/stats/comparisons.csv",
+    output:
+        fig2=report(f"{R}/figures/fig2.png", caption="../report/fig2.rst", category="Paper figures"),
+        fig3=report(f"{R}/figures/fig3.png", caption="../report/fig3.rst", category="Paper figures"),
+        fig4=report(f"{R}/figures/fig4.png", caption="../report/fig4.rst", category="Paper figures"),
+        pdfs=multiext(f"{R}/figures/fig", "2.pdf", "3.pdf", "4.pdf"),
+    log:
+        f"{LOGS}/figures.log",
+    conda:
+        ENV
+    shell:
+        "python -m ergimit figures --study {input.study} --expert-definition {input.expert_definition}"
+        " --expert-reconstructions {input.expert_reconstructions} --example-selection {input.example_selection}"
+        " --example-definitions {input.example_definitions} --example-reconstructions {input.example_reconstructions}"
+        " --values {input.values} --comparisons {input.comparisons}"
+        " --out {output.fig2} {output.fig3} {output.fig4} > {log} 2>&1"
+
+
+rule subject_figures:
+    input:
+        selection=f"{R}/selection/{{subject}}/selection.csv",
+        demos=f"{R}/selection/{{subject}}/demos",
+        definitions=lambda wildcards: definition_files(wildcards.subject),
+        reconstructions=lambda wildcards: reconstruction_dirs(wildcards.subject),
+        study=study_dir,
+    output:
+        demos=report(f"{R}/figures/subjects/{{subject}}_demos.png", caption="../report/subject_demos.rst",
+                     category="Subjects", subcategory="{subject}"),
+        definitions=report(f"{R}/figures/subjects/{{subject}}_definitions.png",
+                           caption="../report/subject_definitions.rst", category="Subjects", subcategory="{subject}"),
+        pdfs=multiext(f"{R}/figures/subjects/{{subject}}_", "demos.pdf", "definitions.pdf"),
+    params:
+        theta_dot_max=config["features"]["theta_dot_max"],
+    log:
+        f"{LOGS}/subject_figures/{{subject}}.log",
+    conda:
+        ENV
+    shell:
+        "python -m ergimit subject-figures --study {input.study} --selection {input.selection}"
+        " --definitions {input.definitions} --reconstructions {input.reconstructions} --theta-dot-max {params.theta_dot_max}"
+        " --out-demos {output.demos} --out-definitions {output.definitions} > {log} 2>&1"

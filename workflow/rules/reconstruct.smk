@@ -1,0 +1,21 @@
+"""Reconstructions: ergodic SAC from the hanging start, one job a subject (all its definitions x seeds)."""
+
+
+rule reconstruct:
+    input:
+        definitions=lambda wildcards: definition_files(wildcards.subject),
+        table=f"{R}/selection/{{subject}}/selection.csv",
+        study=study_dir,
+    output:
+        directory(f"{R}/reconstructions/{{subject}}"),
+    params:
+        seeds=" ".join(str(s) for s in SEEDS),
+        duration=config["reconstruction"]["duration"],
+        sac=sac_arguments(),
+    log:
+        f"{LOGS}/reconstruct/{{subject}}.log",
+    conda:
+        ENV
+    shell:
+        "python -m ergimit reconstruct-subject {input.definitions} --study {input.study} --seeds {params.seeds}"
+        " --duration {params.duration} {params.sac} --out {output} > {log} 2>&1"

@@ -1,0 +1,17 @@
+"""The paired comparisons of the study (ergimit/stats.py) and the per-subject values they compare."""
+
+
+rule stats:
+    input:
+        metrics=f"{R}/metrics.csv",
+        validated=f"{R}/validated/study.json",
+    output:
+        comparisons=f"{R}/stats/comparisons.csv",
+        values=f"{R}/stats/subjects.csv",
+    log:
+        f"{LOGS}/stats.log",
+    conda:
+        ENV
+    shell:
+        "python -m ergimit stats {input.metrics} --validated {input.validated}"
+        " --out-comparisons {output.comparisons} --out-subjects {output.values} > {log} 2>&1"

@@ -1,0 +1,48 @@
+"""The study source and its validation: simulate the embedded study and expert (unless the config names
+folders), then validate each; nothing downstream runs on a study that fails validation."""
+
+
+rule simulate_study:
+    output:
+        directory(f"{R}/raw/simulated"),
+    params:
+        sim=config["simulation"],
+    threads: 2
+    log:
+        f"{LOGS}/simulate_study.log",
+    conda:
+        ENV
+    shell:
+        "python -m ergimit simulate-study --out {output} --seed {params.sim[seed]} --subjects {params.sim[subjects]}"
+        " --sets {params.sim[sets]} --attempts {params.sim[attempts]} --duration {params.sim[duration]}"
+        " --workers {threads}"
+        " > {log} 2>&1"
+
+
+rule simulate_expert:
+    output:
+        directory(f"{R}/raw/expert"),
+    params:
+        seed=config["expert"]["seed"],
+    log:
+        f"{LOGS}/simulate_expert.log",
+    conda:
+        ENV
+    shell:
+        "python -m ergimit simulate-expert --out {output} --seed {params.seed} > {log} 2>&1"
+
+
+rule validate_study:
+    input:
+        lambda wildcards: STUDY[wildcards.study],
+    output:
+        f"{R}/validated/{{study}}.json",
+    wildcard_constraints:
+        study="study|expert",
+    log:
+        f"{LOGS}/validate_study/{{study}}.log",
+    conda:
+        ENV
+    shell:
+        # on a bad study, show the validator's messages on the console, not only in the log
+        "python -m ergimit validate {input} --summary {output} > {log} 2>&1 || (cat {log} >&2; exit 1)"

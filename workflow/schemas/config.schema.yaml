@@ -1,0 +1,136 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >
+  Configuration of the ergimit study pipeline (config/config.yaml). Validated at start-up; defaults
+  are filled in for keys left out.
+type: object
+additionalProperties: false
+properties:
+  raw_dir:
+    description: study folder in the raw format to analyse; null simulates one (see simulation)
+    type: [string, "null"]
+    minLength: 1
+    default: null
+  expert_dir:
+    description: expert study folder (one subject named expert); null simulates it (see expert)
+    type: [string, "null"]
+    minLength: 1
+    default: null
+  results_dir:
+    description: where every output goes
+    type: string
+    minLength: 1
+    default: results
+  simulation:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      seed: {type: integer, minimum: 0, default: 2021}
+      subjects: {type: integer, minimum: 1, maximum: 99, default: 24}
+      sets: {type: integer, minimum: 1, default: 3}
+      attempts: {type: integer, minimum: 1, default: 30, description: attempts per set}
+      duration: {type: number, exclusiveMinimum: 0, default: 30.0, description: seconds per attempt}
+  expert:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      seed: {type: integer, minimum: 0, default: 2021}
+  selection:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      positives:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          set: {type: integer, minimum: 1, default: 3, description: set whose best attempts are the positives}
+          count: {type: integer, minimum: 1, default: 3}
+          require_success: {type: boolean, default: true, description: a positive must enter the success set}
+      negatives:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          set: {type: integer, minimum: 1, default: 1, description: set whose unsuccessful attempts are the negatives}
+          count: {type: integer, minimum: 1, default: 3}
+  features:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      K: {type: integer, minimum: 1, maximum: 30, default: 8, description: highest basis order per dimension}
+      theta_dot_max: {type: number, exclusiveMinimum: 0, default: 10.0, description: rad/s half-width of the box}
+  learning:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      negative_weight: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.5}
+  reconstruction:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      duration: {type: number, exclusiveMinimum: 0, default: 30.0, description: seconds from the hanging start}
+      seeds:
+        type: array
+        items: {type: integer, minimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [0, 1, 2]
+      sac:
+        description: overrides of ergimit.control.sac.SACConfig
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          q: {type: number, exclusiveMinimum: 0}
+          R: {type: number, exclusiveMinimum: 0}
+          horizon: {type: number, exclusiveMinimum: 0}
+          dt: {type: number, exclusiveMinimum: 0}
+          substeps: {type: integer, minimum: 1}
+          replan_every: {type: integer, minimum: 1}
+          gamma: {type: number, exclusiveMaximum: 0}
+          beta: {type: number, exclusiveMinimum: 0}
+          duration: {type: number, exclusiveMinimum: 0}
+          omega: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1}
+          max_backtracks: {type: integer, minimum: 0}
+          barrier_weight: {type: number, minimum: 0}
+          memory: {type: boolean}
+          q_per_horizon: {type: boolean}
+          explore: {type: number, minimum: 0}
+          track_soft_margin: {type: number, minimum: 0}
+  figures:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      example_subject: {type: string, default: S06, description: "Fig. 3's subject"}
+  arm:
+    description: the robot-arm tasks (paper §IV, Figs. 5-6)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      demo_seed: {type: integer, minimum: 0, default: 0, description: seed of the scripted demonstrations}
+      seed: {type: integer, minimum: 0, default: 0, description: seed of the runs' starts and planner}
+      runs: {type: integer, minimum: 1, default: 10, description: runs per definition and task}
+      duration:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          reaching: {type: number, exclusiveMinimum: 0, default: 25.0, description: seconds per reaching run}
+          cleaning: {type: number, exclusiveMinimum: 0, default: 60.0, description: seconds per cleaning run}
+      K: {type: integer, minimum: 1, maximum: 30, default: 8, description: basis order per dimension}
+      negative_weight: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.5}
+      speed_limit: {type: number, exclusiveMinimum: 0, default: 0.1, description: m/s per axis}
+      accel_limit: {type: number, exclusiveMinimum: 0, default: 0.5, description: m/s^2 per axis}
+      sac:
+        description: overrides of the arm's SAC settings (ergimit/arm/plan.py ARM_SAC)
+        $ref: "#/properties/reconstruction/properties/sac"
+        default: {}
+      figure_run: {type: integer, minimum: 1, default: 1, description: the run drawn in Figs. 5 and 6}
