@@ -6,6 +6,7 @@ statistics -> figures -> per-subject reports and results/summary.md (Kalinowska 
     snakemake --cores 2 --configfile config/small.yaml         # 3 subjects, a short horizon
     snakemake --cores all --config raw_dir=PATH [results_dir=OUT]   # another study folder
     snakemake --report report.zip                              # Snakemake's report of every figure
+    snakemake --cores all --configfile config/sweep.yaml sweep # a parameter sweep (none by default)
 
 Rules are thin `python -m ergimit ...` calls; the logic lives in the ergimit package.
 """
@@ -24,6 +25,7 @@ include: "workflow/rules/stats.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"
 include: "workflow/rules/arm.smk"
+include: "workflow/rules/sweep.smk"
 
 
 localrules:

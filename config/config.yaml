@@ -36,6 +36,11 @@ reconstruction:        # ergodic SAC from the hanging start
   seeds: [0, 1, 2]
   sac: {}              # overrides of ergimit.control.sac.SACConfig, e.g. {q: 1.0e5, horizon: 2.0}
 
+sweep:                 # a parameter sweep (rule `sweep`, see config/sweep.yaml); table null runs none
+  table: null          # TSV of settings, columns among K, horizon, q, negative_weight; first row = baseline
+  subjects: 24         # the first N subjects of the study
+  seeds: [0]
+
 figures:
   example_subject: S06   # Fig. 3's subject (the paper's Subject 6); else the first with all three definitions
 

@@ -33,6 +33,7 @@ COMMANDS = {
     "subject-figures": ("ergimit.commands.subject_figures", "a subject's demos and definitions figures"),
     "report": ("ergimit.commands.report", "a subject's HTML report page"),
     "report-index": ("ergimit.commands.report_index", "the study's HTML index page"),
+    "sweep-summary": ("ergimit.commands.sweep_summary", "summarise a parameter sweep (table and figure)"),
     "summarize": ("ergimit.commands.summarize", "summary.md: our numbers beside the paper's claims"),
 }
 

@@ -14,6 +14,8 @@ def add_arguments(p) -> None:
     p.add_argument("--validated", required=True, metavar="validated.json", help="the study's validation summary")
     p.add_argument("--study", required=True, metavar="STUDY", help="study folder whose protocol defines success")
     p.add_argument("--duration", type=float, required=True, help="reconstruction length (s)")
+    p.add_argument("--append", nargs="*", default=[], metavar="PART.md",
+                   help="further sections to append as they are (e.g. results/arm/summary.md)")
     p.add_argument("--out", required=True, metavar="summary.md")
 
 
@@ -37,6 +39,8 @@ def run(args) -> int:
     text = summary_markdown(validated.get("name") or Path(args.study).name, list(validated["subjects"]),
                             pd.read_csv(args.comparisons, keep_default_na=False, na_values=[""]),
                             pd.read_csv(args.values, keep_default_na=False, na_values=[""]), intervals, args.duration)
+    for part in args.append:
+        text = text.rstrip("\n") + "\n\n" + Path(part).read_text()
     atomic_write_text(args.out, text)
     print(text)
     return 0

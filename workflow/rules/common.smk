@@ -129,3 +129,41 @@ def sac_arguments():
     sac = config["reconstruction"]["sac"]
     return ("--sac " + " ".join(f"{k}={v}" for k, v in sorted(sac.items()))) if sac else ""
 
+
+
+# --- parameter sweep (workflow/rules/sweep.smk): a Paramspace over config sweep.table, or None
+def read_sweep():
+    if config["sweep"]["table"] is None:
+        return None
+    from snakemake.utils import Paramspace
+
+    from ergimit.control.sac import SACConfig
+    from ergimit.errors import InputError
+    from ergimit.sweep import complete_table, read_sweep_table
+
+    sac = {**SACConfig().to_dict(), **config["reconstruction"]["sac"]}
+    defaults = {"K": config["features"]["K"], "horizon": sac["horizon"], "q": sac["q"],
+                "negative_weight": config["learning"]["negative_weight"]}
+    try:
+        return Paramspace(complete_table(read_sweep_table(config["sweep"]["table"]), defaults))
+    except InputError as exc:
+        raise WorkflowError(f"config sweep.table: {exc}") from None
+
+
+SWEEP = read_sweep()
+SWEEP_SUBJECTS = SUBJECTS[: config["sweep"]["subjects"]]
+
+
+def sweep_definition_files(wildcards):
+    prefix = f"{R}/sweep/{SWEEP.wildcard_pattern}".format(**wildcards)
+    return [f"{prefix}/definitions/{wildcards.subject}/{d}.json" for d in definitions(wildcards.subject)]
+
+
+def sweep_reconstruction_dirs(wildcards):
+    prefix = f"{R}/sweep/{SWEEP.wildcard_pattern}".format(**wildcards)
+    return [f"{prefix}/reconstructions/{s}" for s in SWEEP_SUBJECTS if definitions(s)]
+
+
+def sweep_sac_arguments(wildcards):
+    sac = {**config["reconstruction"]["sac"], "q": wildcards.q, "horizon": wildcards.horizon}
+    return "--sac " + " ".join(f"{k}={v}" for k, v in sorted(sac.items()))

@@ -45,6 +45,7 @@ rule summarize:
         expert_reconstructions=f"{R}/reconstructions/{EXPERT}",
         validated=f"{R}/validated/study.json",
         study=STUDY["study"],
+        arm=f"{R}/arm/summary.md",
     output:
         f"{R}/summary.md",
     params:
@@ -57,4 +58,4 @@ rule summarize:
         "python -m ergimit summarize --comparisons {input.comparisons} --values {input.values}"
         " --expert-reconstructions {input.expert_reconstructions}"
         " --validated {input.validated} --study {input.study} --duration {params.duration}"
-        " --out {output} > {log} 2>&1"
+        " --append {input.arm} --out {output} > {log} 2>&1"

@@ -103,6 +103,24 @@ properties:
           q_per_horizon: {type: boolean}
           explore: {type: number, minimum: 0}
           track_soft_margin: {type: number, minimum: 0}
+  sweep:
+    description: a parameter sweep (rule sweep); table null runs none
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      table:
+        description: TSV of settings, columns among K, horizon, q, negative_weight; the first row is the baseline
+        type: [string, "null"]
+        minLength: 1
+        default: null
+      subjects: {type: integer, minimum: 1, default: 24, description: the first N subjects of the study}
+      seeds:
+        type: array
+        items: {type: integer, minimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [0]
   figures:
     type: object
     additionalProperties: false
