@@ -70,7 +70,7 @@ if SWEEP is not None:
             figure=report(multiext(f"{R}/sweep/sweep", ".png", ".pdf"), caption="../report/sweep.rst",
                           category="Parameter sweep"),
         params:
-            figure=f"{R}/sweep/sweep",
+            figure=lambda wildcards, output: output.figure[0].removesuffix(".png"),
         log:
             f"{LOGS}/sweep/summary.log",
         conda:
