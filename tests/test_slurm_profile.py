@@ -74,7 +74,10 @@ def test_set_resources_names_are_rules_of_the_snakefile(tmp_path):
     snakefile = next((p for p in PIPELINE_SNAKEFILES if p.is_file()), None)
     if snakefile is None:
         pytest.skip("the pipeline Snakefile (workflow/Snakefile or Snakefile) does not exist yet")
-    config = ["--configfile", str(PIPELINE_CONFIG)] if PIPELINE_CONFIG.is_file() else []
+    # with the sweep's config too, so that the sweep's rules (defined only when a sweep is asked for) exist
+    sweep = tmp_path / "sweep.yaml"
+    sweep.write_text(f"sweep: {{table: {ROOT / 'config' / 'sweep.tsv'}}}\n")
+    config = ["--configfile", str(PIPELINE_CONFIG), str(sweep)]
     out = snakemake("-s", str(snakefile), "--list-rules", "--directory", str(tmp_path), *config)
     assert out.returncode == 0, out.stderr
     rules = set(out.stdout.split())

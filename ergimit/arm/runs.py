@@ -27,7 +27,7 @@ import pandas as pd
 from ..definitions import TaskDefinition
 from ..errors import InputError
 from ..stats import format_table
-from ..trajectories import atomic_write_text, format_rows
+from ..trajectories import atomic_write_text, format_rows, swap_in_folder
 from .plan import DEFINITIONS, ArmPlanner, ArmRun, learn_definitions, run_arm
 from .scores import ReachingScore
 from .tasks import TaskLayout
@@ -132,14 +132,7 @@ def write_batch(batch: Batch, out, demos_folder) -> None:
                     "definitions": {name: [d["source"] for d in definition.provenance["demos"]]
                                     for name, definition in batch.definitions.items()}}
         atomic_write_text(tmp / "manifest.json", json.dumps(manifest, indent=2, sort_keys=True) + "\n")
-        if out.exists():
-            old = out.with_name(f".{out.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            out.rename(old)
-            tmp.rename(out)
-            shutil.rmtree(old)
-        else:
-            tmp.rename(out)
+        swap_in_folder(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise

@@ -31,6 +31,7 @@ def run(args) -> int:
     from ..arm.sim import CONTROL_DT
     from ..arm.tasks import get_task
     from ..arm.teleop import DEMO_COLUMNS, LABEL_PREFIXES
+    from ..trajectories import swap_in_folder
 
     if args.seed < 0:
         raise InputError(f"--seed must be a non-negative integer, got {args.seed}.")
@@ -59,14 +60,7 @@ def run(args) -> int:
                     "columns": list(DEMO_COLUMNS), "sample_rate": 1.0 / CONTROL_DT,
                     "operator": asdict(model), "demos": entries}
         (tmp / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
-        if out.exists():
-            old = out.with_name(f".{out.name}.old")
-            shutil.rmtree(old, ignore_errors=True)
-            out.rename(old)
-            tmp.rename(out)
-            shutil.rmtree(old)
-        else:
-            tmp.rename(out)
+        swap_in_folder(tmp, out)
     except BaseException:
         shutil.rmtree(tmp, ignore_errors=True)
         raise

@@ -96,7 +96,7 @@ def subject_page(selection: Selection, metrics: pd.DataFrame, figures: list[str 
         rec_rows.append([esc(name), seeds, number(mean["success_time_s"]), number(mean["ergodic_metric"]),
                          number(mean["success_time_s"] - demos_mean["success_time_s"]),
                          number(mean["ergodic_metric"] - demos_mean["ergodic_metric"])])
-    body = [f'<p><a href="index.html">&larr; all subjects</a></p>', f"<h1>Subject {esc(s)}</h1>",
+    body = ['<p><a href="index.html">&larr; all subjects</a></p>', f"<h1>Subject {esc(s)}</h1>",
             notes_html(selection), "<h2>Demonstrations</h2>",
             "<p>The selected attempts (positives: the best of their set by success time; negatives: unsuccessful "
             "attempts), each scored against the true task (the upright).</p>" if demo_rows else

@@ -23,15 +23,30 @@ default-resources:
   mem_mb: 1000
   cpus_per_task: 1
 # Per-rule resources, keyed by rule name (tests/test_slurm_profile.py checks the names against the
-# Snakefile). Left empty (null: `{}` would pass an empty --set-resources, which Snakemake rejects);
-# to be sized from measured runs (benchmarks/). Template:
+# Snakefile). Sized from runs on a 2-core x86_64 machine (2026-12-14; /usr/bin/time and
+# benchmarks/bench_pipeline.py, 24 subjects): peak memory 230-300 MB a process (numba + pandas),
+# simulate_study 29-70 s with 2 workers (+180 MB each), a subject's reconstructions (3 definitions x 3
+# seeds x 30 s) 5 s, an arm batch of 10 runs x 60 s about 50 s; every other job a few seconds.
+# Limits are a few times the measurements, so that slower nodes and larger studies still fit.
 set-resources:
-#   simulate_study: {runtime: 10, mem_mb: 1000, cpus_per_task: 1}
-#   validate_study: {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
-#   select_demos:   {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
-#   learn:          {runtime: 10, mem_mb: 1000, cpus_per_task: 1}
-#   reconstruct:    {runtime: 30, mem_mb: 1000, cpus_per_task: 1}
-#   evaluate:       {runtime: 10, mem_mb: 1000, cpus_per_task: 1}
-#   stats:          {runtime: 10, mem_mb: 1000, cpus_per_task: 1}
-#   figures:        {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
-#   report:         {runtime: 10, mem_mb: 1000, cpus_per_task: 1}
+  simulate_study:  {runtime: 15, mem_mb: 2000, cpus_per_task: 2}
+  simulate_expert: {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+  validate_study:  {runtime: 5,  mem_mb: 2000, cpus_per_task: 1}
+  select_demos:    {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+  learn:           {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+  reconstruct:     {runtime: 15, mem_mb: 1000, cpus_per_task: 1}
+  evaluate:        {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
+  stats:           {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+  figures:         {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
+  subject_figures: {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
+  report:          {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+  report_index:    {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+  summarize:       {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+  arm_demos:       {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
+  arm_run:         {runtime: 20, mem_mb: 2000, cpus_per_task: 1}
+  arm_summary:     {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+  arm_figures:     {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
+  sweep_learn:       {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+  sweep_reconstruct: {runtime: 15, mem_mb: 1000, cpus_per_task: 1}
+  sweep_evaluate:    {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
+  sweep_summary:     {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
