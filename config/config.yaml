@@ -25,8 +25,8 @@ selection:             # the paper's rule: best 3 of set 3 as positives, 3 unsuc
   negatives: {set: 1, count: 3}
 
 features:              # the task space (theta, theta_dot): basis order and the theta_dot box
-  K: 8
-  theta_dot_max: 10.0
+  K: 10
+  theta_dot_max: 15.0  # wide enough for spinning attempts (a narrower box piles them onto its edge)
 
 learning:
   negative_weight: 0.5   # gamma in phi = (P - gamma N) / (1 - gamma)

@@ -53,8 +53,17 @@ class FeatureSpace:
                 "periodic": list(self.periodic), "K": self.K}
 
 
-def cartpole_features(theta_dot_max: float = 10.0, K: int = 8) -> FeatureSpace:
-    """The cart-pole task space (theta wrapped to [-pi, pi), upright at the centre; theta_dot)."""
+THETA_DOT_MAX = 15.0  # rad/s, half-width of the cart-pole's theta_dot box
+CARTPOLE_K = 10       # highest basis order per dimension (121 terms)
+
+
+def cartpole_features(theta_dot_max: float | None = None, K: int | None = None) -> FeatureSpace:
+    """The cart-pole task space (theta wrapped to [-pi, pi), upright at the centre; theta_dot).
+
+    The theta_dot box is wide enough for spinning attempts (novices over-pump to 12-13 rad/s): a
+    narrower box piles their time onto its edge, where it reads as a false preference."""
+    theta_dot_max = THETA_DOT_MAX if theta_dot_max is None else theta_dot_max
+    K = CARTPOLE_K if K is None else K
     return FeatureSpace(("theta", "theta_dot"), (-np.pi, -theta_dot_max), (np.pi, theta_dot_max),
                         (True, False), K)
 

@@ -6,7 +6,7 @@ def add_arguments(p):
     p.add_argument("--negative", nargs="+", default=[], metavar="NEG.csv", help="negative demonstrations")
     p.add_argument("--uniform", action="store_true", help="add the uniform distribution (negonly)")
     p.add_argument("--negative-weight", type=float, default=0.5, help="gamma in (P - gamma N)/(1 - gamma)")
-    p.add_argument("--K", type=int, default=None, help="highest basis order per dimension (default 8)")
+    p.add_argument("--K", type=int, default=None, help="highest basis order per dimension (default 10)")
     p.add_argument("--theta-dot-max", type=float, default=None, help="theta_dot half-width of the box (rad/s)")
     p.add_argument("--out", required=True, metavar="TASK.json")
 
@@ -15,8 +15,7 @@ def run(args) -> int:
     from ..definitions import cartpole_features, learn
     from ..trajectories import read_trajectory
 
-    defaults = cartpole_features()
-    space = cartpole_features(args.theta_dot_max or defaults.hi[1], args.K if args.K is not None else defaults.K)
+    space = cartpole_features(args.theta_dot_max, args.K)
     pos = [read_trajectory(f) for f in args.positives]
     neg = [read_trajectory(f) for f in args.negative]
     definition = learn(space, pos, neg, uniform=args.uniform, negative_weight=args.negative_weight)

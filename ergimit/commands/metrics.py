@@ -12,8 +12,8 @@ def add_arguments(p) -> None:
     p.add_argument("--reconstructions", nargs="*", default=[], metavar="DIR",
                    help="reconstruction folders, named after their subject (results/reconstructions/<subject>)")
     p.add_argument("--study", required=True, metavar="STUDY", help="study folder whose protocol defines success")
-    p.add_argument("--K", type=int, default=8, help="highest basis order per dimension of the metric (default 8)")
-    p.add_argument("--theta-dot-max", type=float, default=10.0, help="theta_dot half-width of the box (rad/s)")
+    p.add_argument("--K", type=int, default=None, help="highest basis order per dimension of the metric")
+    p.add_argument("--theta-dot-max", type=float, default=None, help="theta_dot half-width of the box (rad/s)")
     p.add_argument("--out", required=True, metavar="metrics.csv")
 
 

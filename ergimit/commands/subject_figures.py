@@ -12,7 +12,7 @@ def add_arguments(p) -> None:
     p.add_argument("--selection", required=True, metavar="selection.csv")
     p.add_argument("--definitions", nargs="*", default=[], metavar="DEF.json")
     p.add_argument("--reconstructions", nargs="*", default=[], metavar="DIR", help="none, or the subject's folder")
-    p.add_argument("--theta-dot-max", type=float, default=10.0, help="theta_dot half-width of the box (rad/s)")
+    p.add_argument("--theta-dot-max", type=float, default=None, help="theta_dot half-width of the box (rad/s)")
     p.add_argument("--out-demos", required=True, metavar="PATH", help="demos figure (.png and .pdf)")
     p.add_argument("--out-definitions", required=True, metavar="PATH", help="definitions figure (.png and .pdf)")
 

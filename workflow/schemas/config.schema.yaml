@@ -61,8 +61,8 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      K: {type: integer, minimum: 1, maximum: 30, default: 8, description: highest basis order per dimension}
-      theta_dot_max: {type: number, exclusiveMinimum: 0, default: 10.0, description: rad/s half-width of the box}
+      K: {type: integer, minimum: 1, maximum: 30, default: 10, description: highest basis order per dimension}
+      theta_dot_max: {type: number, exclusiveMinimum: 0, default: 15.0, description: rad/s half-width of the box}
   learning:
     type: object
     additionalProperties: false
