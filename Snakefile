@@ -41,6 +41,7 @@ rule cartpole_all:
         f"{R}/summary.md",
         f"{R}/report/index.html",
         SUBJECT_PAGES,
+        [f"{R}/calibration"] if config["raw_dir"] is None else [],   # the simulated participants' calibration
 
 
 rule all:

@@ -201,3 +201,11 @@ def test_a_killed_clean_run_restarts_to_the_same_bytes(work, results, tmp_path):
         assert (other / "results" / p).read_bytes() == (results / p).read_bytes(), f"{p} differs"
     for a in sorted((results / "reconstructions").rglob("*.csv")):
         assert (other / "results" / a.relative_to(results)).read_bytes() == a.read_bytes(), a
+
+
+def test_the_pipeline_regenerates_the_calibration_report(results):
+    """The simulated participants' calibration (issue 3) is part of every run on the embedded study."""
+    report = (results / "calibration" / "calibration.md").read_text()
+    assert "met" in report and "skilled" in report
+    for name in ("calibration_skilled", "calibration_population", "calibration_learning"):
+        assert (results / "calibration" / f"{name}.png").stat().st_size > 10_000

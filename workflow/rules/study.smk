@@ -32,6 +32,22 @@ rule simulate_expert:
         "python -m ergimit simulate-expert --out {output} --seed {params.seed} > {log} 2>&1"
 
 
+if config["raw_dir"] is None:
+
+    rule calibrate:
+        input:
+            study=f"{R}/raw/simulated",
+            validated=f"{R}/validated/study.json",
+        output:
+            directory(f"{R}/calibration"),
+        log:
+            f"{LOGS}/calibrate.log",
+        conda:
+            ENV
+        shell:
+            "python -m ergimit calibrate {input.study} --out {output} > {log} 2>&1"
+
+
 rule validate_study:
     input:
         lambda wildcards: STUDY[wildcards.study],
