@@ -6,25 +6,28 @@ import argparse
 import importlib
 import sys
 
+import ergimit
+
+from . import __version__
 from .errors import InputError
 
 # name -> (module, one-line help). Each module defines add_arguments(parser) and run(args) -> int.
-COMMANDS = {
+# A user's commands, listed first by `--help` in this order.
+USER_COMMANDS = {
     "learn": ("ergimit.commands.learn", "learn a task definition (JSON) from positive and negative demos"),
     "reconstruct": ("ergimit.commands.reconstruct", "run ergodic MPC on a task definition and write the run"),
     "evaluate": ("ergimit.commands.evaluate", "success time and ergodic metric of a cart-pole run (JSON)"),
-    "arm-demos": ("ergimit.commands.arm_demos", "record the paper's arm demonstration set with a scripted operator"),
-    "arm-teleop": ("ergimit.commands.arm_teleop", "record an arm demonstration with the arrow keys in the pybullet GUI"),
-    "arm-run": ("ergimit.commands.arm_run", "learn the arm task definitions from demos and run each on the simulated arm"),
-    "arm-summary": ("ergimit.commands.arm_summary", "merge the arm runs' tables and write the arm results summary"),
-    "arm-figures": ("ergimit.commands.arm_figures", "draw the arm tasks' Figs. 5 and 6 from the arm runs"),
     "validate": ("ergimit.commands.validate", "check a raw study folder (study.yaml, participants.csv, trials/)"),
     "import-ros": ("ergimit.commands.import_ros", "import the lab's rostopic-echo CSV recordings into a study folder"),
+    "record": ("ergimit.commands.record", "drive the cart-pole yourself through the study protocol (or an arm task) and record it"),
+    "replay": ("ergimit.commands.replay", "animate a recorded attempt (and a reconstruction) in a window, or write a GIF/MP4"),
+}
+
+# The pipeline's steps (the Snakefile runs them; each also works alone).
+PIPELINE_STEPS = {
     "simulate-study": ("ergimit.commands.simulate_study", "simulate the 24-participant cart-pole study as a study folder"),
     "simulate-expert": ("ergimit.commands.simulate_expert", "the expert study folder: 3 optimal demos, 3 deliberate failures"),
     "calibrate": ("ergimit.commands.calibrate", "the simulated participants against the calibration targets (report)"),
-    "record": ("ergimit.commands.record", "drive the cart-pole yourself through the study protocol (or an arm task) and record it"),
-    "replay": ("ergimit.commands.replay", "animate a recorded attempt (and a reconstruction) in a window, or write a GIF/MP4"),
     "select": ("ergimit.commands.select", "select a subject's positive and negative demos from a study (selection.csv)"),
     "reconstruct-subject": ("ergimit.commands.reconstruct_subject", "reconstruct a subject's task definitions for every seed"),
     "metrics": ("ergimit.commands.metrics", "evaluate every demo and reconstruction into metrics.csv"),
@@ -35,28 +38,143 @@ COMMANDS = {
     "report-index": ("ergimit.commands.report_index", "the study's HTML index page"),
     "sweep-summary": ("ergimit.commands.sweep_summary", "summarise a parameter sweep (table and figure)"),
     "summarize": ("ergimit.commands.summarize", "summary.md: our numbers beside the paper's claims"),
+    "arm-demos": ("ergimit.commands.arm_demos", "record the paper's arm demonstration set with a scripted operator"),
+    "arm-teleop": ("ergimit.commands.arm_teleop", "record an arm demonstration with the arrow keys in the pybullet GUI"),
+    "arm-run": ("ergimit.commands.arm_run", "learn the arm task definitions from demos and run each on the simulated arm"),
+    "arm-summary": ("ergimit.commands.arm_summary", "merge the arm runs' tables and write the arm results summary"),
+    "arm-figures": ("ergimit.commands.arm_figures", "draw the arm tasks' Figs. 5 and 6 from the arm runs"),
 }
+
+COMMANDS = {**USER_COMMANDS, **PIPELINE_STEPS}
+
+# One example a sub-command, shown at the end of its --help (tests parse each of them).
+EXAMPLES = {
+    "learn": "python -m ergimit learn good1.csv good2.csv --negative bad1.csv --negative bad2.csv --out task.json",
+    "reconstruct": "python -m ergimit reconstruct task.json --duration 30 --seed 0 --out run.csv",
+    "evaluate": "python -m ergimit evaluate run.csv",
+    "validate": "python -m ergimit validate data/raw/example-real-operator",
+    "import-ros": "python -m ergimit import-ros trial1.csv trial2.csv --subject R01 --set 1 --out my-study",
+    "export": "python -m ergimit export my-study --subject R01 --set 1 --attempt 1 --out attempt.csv",
+    "record": "python -m ergimit record cartpole --subject S01 --out my-study",
+    "replay": "python -m ergimit replay my-study --subject S01 --set 1 --attempt 2 --out attempt.gif",
+    "simulate-study": "python -m ergimit simulate-study --out results/study --subjects 4",
+    "simulate-expert": "python -m ergimit simulate-expert --out results/expert",
+    "calibrate": "python -m ergimit calibrate results/study --out results/calibration",
+    "select": "python -m ergimit select results/study --subject S01 --out-table S01/selection.csv --out-demos S01/demos",
+    "reconstruct-subject": "python -m ergimit reconstruct-subject S01/posneg.json --study results/study --seeds 0 1 "
+                           "--out S01/reconstructions/posneg",
+    "metrics": "python -m ergimit metrics --selection S01/selection.csv --reconstructions S01/reconstructions/posneg "
+               "--study results/study --out S01/metrics.csv",
+    "stats": "python -m ergimit stats metrics.csv --validated validated.json --out-comparisons comparisons.csv "
+             "--out-subjects subjects.csv",
+    "figures": "python -m ergimit figures --study results/study --expert-definition expert.json "
+               "--expert-reconstructions expert/ --example-selection S01/selection.csv --values subjects.csv "
+               "--comparisons comparisons.csv --out fig2.png fig3.png fig4.png",
+    "subject-figures": "python -m ergimit subject-figures --study results/study --selection S01/selection.csv "
+                       "--out-demos S01/demos.png --out-definitions S01/definitions.png",
+    "report": "python -m ergimit report --selection S01/selection.csv --metrics S01/metrics.csv "
+              "--figures S01/demos.png S01/definitions.png --out S01.html",
+    "report-index": "python -m ergimit report-index --pages S01.html --selection S01/selection.csv "
+                    "--values subjects.csv --comparisons comparisons.csv --figures fig4.png fig2.png fig3.png "
+                    "--summary summary.md --out index.html",
+    "sweep-summary": "python -m ergimit sweep-summary --table sweep.tsv --metrics a/metrics.csv b/metrics.csv "
+                     "--out-csv sweep.csv --out-figure sweep.png",
+    "summarize": "python -m ergimit summarize --comparisons comparisons.csv --values subjects.csv "
+                 "--expert-reconstructions expert/ --validated validated.json --study results/study "
+                 "--duration 30 --out summary.md",
+    "arm-demos": "python -m ergimit arm-demos --task reaching --seed 0 --out arm/reaching/demos",
+    "arm-teleop": "python -m ergimit arm-teleop --task reaching --out demo.csv",
+    "arm-run": "python -m ergimit arm-run --task reaching --demos arm/reaching/demos --duration 20 "
+               "--out arm/reaching/runs",
+    "arm-summary": "python -m ergimit arm-summary arm/reaching/runs arm/cleaning/runs --out-dir arm/summary",
+    "arm-figures": "python -m ergimit arm-figures --reaching arm/reaching/runs --cleaning arm/cleaning/runs "
+                   "--cleaning-demos arm/cleaning/demos --out-dir arm/figures",
+}
+
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Descriptions and examples as written; every option's default at the end of its help."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        default = action.default
+        if ("default" in text or default is None or default is argparse.SUPPRESS or default is False
+                or default == [] or isinstance(action, (argparse._VersionAction, argparse._HelpAction))):
+            return text
+        if action.option_strings or action.nargs in (argparse.OPTIONAL, argparse.ZERO_OR_MORE):
+            return f"{text} (default: %(default)s)".lstrip()
+        return text
+
+
+def _finish(parser: argparse.ArgumentParser) -> None:
+    """Give `parser` and its nested sub-parsers the help formatter, and a help line to every defaulted option."""
+    parser.formatter_class = HelpFormatter
+    for action in parser._actions:
+        if action.help is None and action.option_strings and action.default not in (None, False, [],
+                                                                                     argparse.SUPPRESS):
+            action.help = ""
+            action.help = HelpFormatter("")._get_help_string(action)
+        if isinstance(action, argparse._SubParsersAction):
+            for child in action.choices.values():
+                _finish(child)
+
+
+def _overview() -> str:
+    """The top --help's list of sub-commands: a user's commands first, the pipeline's steps apart."""
+    width = max(map(len, COMMANDS)) + 2
+
+    def rows(group):
+        return "\n".join(f"  {name:<{width}}{help_text}" for name, (_, help_text) in group.items())
+
+    return (f"{ergimit.__doc__.splitlines()[0]}\n\ncommands:\n{rows(USER_COMMANDS)}\n\n"
+            f"pipeline steps (the Snakefile runs them; each also works alone):\n{rows(PIPELINE_STEPS)}\n\n"
+            f"`python -m ergimit COMMAND --help` shows a command's options, defaults and an example.")
 
 
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     """The parser; with `only`, just that sub-command's module is imported (fast start-up)."""
-    parser = argparse.ArgumentParser(prog="python -m ergimit", description=__doc__)
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    parser = argparse.ArgumentParser(prog="python -m ergimit", usage="%(prog)s [-h] [--version] COMMAND ...",
+                                     description=_overview(), formatter_class=HelpFormatter)
+    parser.add_argument("--version", action="version", version=f"ergimit {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", help=argparse.SUPPRESS)
     for name, (module, help_text) in COMMANDS.items():
-        p = sub.add_parser(name, help=help_text, description=help_text)
+        p = sub.add_parser(name, prog=f"{parser.prog} {name}", description=help_text, formatter_class=HelpFormatter)
         p.set_defaults(_module=module)
         if only in (None, name):
-            importlib.import_module(module).add_arguments(p)
+            mod = importlib.import_module(module)
+            mod.add_arguments(p)
+            example = EXAMPLES.get(name) or getattr(mod, "EXAMPLE", None)
+            if example:
+                p.epilog = f"example:\n  {example}"
+    _finish(parser)
     return parser
+
+
+def parse(argv) -> argparse.Namespace:
+    """Parsed arguments; a module's INTERMIXED attribute names the positional list that takes stray files
+    (so `learn --negative bad.csv good.csv` reads good.csv as a positive, not as an error)."""
+    parser = build_parser(argv[0] if argv and argv[0] in COMMANDS else None)
+    args, extra = parser.parse_known_args(argv)
+    if extra:
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[args.command]
+        target = getattr(importlib.import_module(args._module), "INTERMIXED", None)
+        if target is None or any(e.startswith("-") for e in extra):
+            sub.error(f"unrecognized arguments: {' '.join(extra)}")
+        setattr(args, target, list(getattr(args, target)) + extra)
+    return args
 
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
-    args = build_parser(argv[0] if argv and argv[0] in COMMANDS else None).parse_args(argv)
+    args = parse(argv)
     try:
         return int(importlib.import_module(args._module).run(args) or 0)
     except InputError as exc:
         print(f"ergimit {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except (IsADirectoryError, NotADirectoryError, PermissionError, FileNotFoundError) as exc:
+        where = exc.filename or "a file"
+        print(f"ergimit {args.command}: error: {where}: {exc.strerror or exc}.", file=sys.stderr)
         return 2
 
 

@@ -53,6 +53,23 @@ class FeatureSpace:
                 "periodic": list(self.periodic), "K": self.K}
 
 
+def space_problem(names, lo, hi, periodic, K) -> str | None:
+    """What is wrong with a feature space's fields (None if nothing): the rule a definition must keep."""
+    n = len(names)
+    if n == 0:
+        return "the feature space needs at least one dimension"
+    if not (len(lo) == len(hi) == len(periodic) == n):
+        return "features, lo, hi and periodic must have one entry per dimension"
+    if len(set(names)) != n:
+        return f"feature names repeat ({', '.join(names)}); each dimension needs its own name"
+    if isinstance(K, bool) or not isinstance(K, (int, np.integer)) or K < 1:
+        return f"K must be a whole number >= 1, got {K!r}"
+    for name, a, b in zip(names, lo, hi):
+        if not (np.isfinite(a) and np.isfinite(b) and a < b):
+            return f"the box of {name!r} must be finite with lo < hi, got [{a:g}, {b:g}]"
+    return None
+
+
 THETA_DOT_MAX = 15.0  # rad/s, half-width of the cart-pole's theta_dot box
 CARTPOLE_K = 10       # highest basis order per dimension (121 terms)
 
@@ -64,6 +81,11 @@ def cartpole_features(theta_dot_max: float | None = None, K: int | None = None) 
     narrower box piles their time onto its edge, where it reads as a false preference."""
     theta_dot_max = THETA_DOT_MAX if theta_dot_max is None else theta_dot_max
     K = CARTPOLE_K if K is None else K
+    if not (np.isfinite(theta_dot_max) and theta_dot_max > 0):
+        raise InputError(f"--theta-dot-max {theta_dot_max:g}: the theta_dot half-width must be a positive "
+                         f"number of rad/s.")
+    if isinstance(K, bool) or not isinstance(K, (int, np.integer)) or K < 1:
+        raise InputError(f"--K {K}: the highest basis order must be a whole number >= 1.")
     return FeatureSpace(("theta", "theta_dot"), (-np.pi, -theta_dot_max), (np.pi, theta_dot_max),
                         (True, False), K)
 
@@ -104,26 +126,49 @@ class TaskDefinition:
             raise InputError(f"{path}: not an ergimit task definition (expected \"format\": \"{FORMAT}\").")
         try:
             f = spec["features"]
-            space = FeatureSpace(tuple(f["names"]), tuple(map(float, f["lo"])), tuple(map(float, f["hi"])),
-                                 tuple(bool(v) for v in f["periodic"]), int(f["K"]))
+            names, lo, hi = tuple(map(str, f["names"])), tuple(map(float, f["lo"])), tuple(map(float, f["hi"]))
+            periodic, K = tuple(f["periodic"]), f["K"]
             phi_k = np.asarray(spec["phi_k"], float)
-        except (KeyError, TypeError, ValueError) as exc:
-            raise InputError(f"{path}: malformed task definition (field {exc}).") from None
-        n = len(space.names)
-        if not (len(space.lo) == len(space.hi) == len(space.periodic) == n):
-            raise InputError(f"{path}: features, lo, hi and periodic must have one entry per dimension.")
+        except KeyError as exc:
+            raise InputError(f"{path}: malformed task definition (missing field {exc}).") from None
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"{path}: malformed task definition ({exc}).") from None
+        if isinstance(K, float) and K == int(K):
+            K = int(K)
+        problem = space_problem(names, lo, hi, periodic, K)
+        if problem is None and not all(isinstance(v, bool) for v in periodic):
+            problem = f"periodic must be true or false for each dimension, got {list(periodic)!r}"
+        if problem:
+            raise InputError(f"{path}: features: {problem}.")
+        space = FeatureSpace(names, lo, hi, periodic, int(K))
+        n = len(names)
         if phi_k.shape != ((space.K + 1) ** n,):
             raise InputError(f"{path}: phi_k has {phi_k.size} coefficients; K = {space.K} in {n} "
                              f"dimensions needs {(space.K + 1) ** n}.")
+        bad = np.flatnonzero(~np.isfinite(phi_k))
+        if bad.size:
+            raise InputError(f"{path}: phi_k[{bad[0]}] is {phi_k[bad[0]]:g}; every coefficient must be a finite "
+                             f"number.")
+        if not isinstance(spec.get("provenance", {}), dict):
+            raise InputError(f"{path}: provenance must be a mapping.")
         if expect is not None and space.names != expect.names:
             raise InputError(f"{path}: the definition is over {n} dimension(s) ({', '.join(space.names)}); "
                              f"this system needs {len(expect.names)} ({', '.join(expect.names)}).")
         return cls(space, phi_k, spec.get("provenance", {}))
 
 
+def _durations(demos: list[Trajectory]) -> list[float]:
+    """Each demo's duration; a demo of 0 s (one row) is refused: its weight T / sum T would be 0, silently."""
+    for d in demos:
+        if not d.duration > 0:
+            raise InputError(f"{d.source or 'demonstration'}: the demonstration lasts 0 s ({len(d.t)} row); "
+                             f"a demo is weighted by its duration and needs at least two rows.")
+    return [d.duration for d in demos]
+
+
 def _length_weighted(space: FeatureSpace, demos: list[Trajectory]) -> tuple[np.ndarray, list[float]]:
     basis = space.basis
-    durations = [d.duration for d in demos]
+    durations = _durations(demos)
     total = sum(durations)
     c = basis.c_k_batch([(d.t, space.features(d)) for d in demos])
     weights = [T / total for T in durations]
@@ -148,6 +193,7 @@ def learn(space: FeatureSpace, positives=(), negatives=(), uniform: bool = False
     basis = space.basis
     if weights is not None:
         demos = positives + negatives
+        _durations(demos)
         if len(weights) != len(demos):
             raise InputError(f"learn: {len(weights)} weights for {len(demos)} demonstrations.")
         c = basis.c_k_batch([(d.t, space.features(d)) for d in demos])

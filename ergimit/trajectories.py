@@ -1,12 +1,15 @@
 """Trajectory files: CSV with header t,theta,theta_dot,x,x_dot,u (s, rad, rad/s, m, m/s, m/s^2).
 
 theta = 0 is upright; unwrapped angles are accepted (features wrap them). `u` may be empty where it
-was not recorded. Every reading error is one sentence naming the file, the row and the rule broken.
+was not recorded. A gzip-compressed file (e.g. `.csv.gz`) is read transparently. Every reading error
+is one sentence naming the file, the row and the rule broken.
 """
 
 from __future__ import annotations
 
+import gzip
 import math
+import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -54,17 +57,40 @@ def _parse_float(text: str, path, row: int, column: str) -> float:
         raise InputError(f"{path}: row {row}, column {column!r}: {text!r} is not a number.") from None
 
 
-def read_trajectory(path: str | Path, columns=CARTPOLE_COLUMNS, optional=("u",)) -> Trajectory:
-    """Read and validate a trajectory CSV (the first of `columns` is time)."""
+def read_text(path: str | Path, what: str = "trajectory file") -> str:
+    """A text file's contents, gunzipped if it starts with the gzip magic; unreadable bytes are an InputError."""
     path = Path(path)
     try:
-        text = path.read_text()
+        data = path.read_bytes()
     except OSError as exc:
-        raise InputError(f"{path}: cannot read the trajectory file ({exc.strerror}).") from None
+        raise InputError(f"{path}: cannot read the {what} ({exc.strerror or exc}).") from None
+    if data[:2] == b"\x1f\x8b":
+        try:
+            data = gzip.decompress(data)
+        except (EOFError, gzip.BadGzipFile, zlib.error) as exc:
+            raise InputError(f"{path}: the gzip-compressed {what} is truncated or corrupt ({exc}).") from None
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise InputError(f"{path}: byte {exc.start} is not UTF-8 text; the {what} must be a CSV text file "
+                         f"(or gzip-compressed CSV).") from None
+    if "\x00" in text:
+        raise InputError(f"{path}: character {text.index(chr(0))} is a NUL byte; the {what} must be a CSV "
+                         f"text file (or gzip-compressed CSV).")
+    return text
+
+
+def read_trajectory(path: str | Path, columns=CARTPOLE_COLUMNS, optional=("u",)) -> Trajectory:
+    """Read and validate a trajectory CSV (the first of `columns` is time; plain or gzip-compressed)."""
+    path = Path(path)
+    text = read_text(path)
     lines = [ln for ln in text.splitlines() if ln.strip()]
     if not lines:
         raise InputError(f"{path}: the file is empty; expected a header {','.join(columns)}.")
     header = [h.strip() for h in lines[0].split(",")]
+    repeated = sorted({h for h in header if header.count(h) > 1 and h in columns})
+    if repeated:
+        raise InputError(f"{path}: the header names column {repeated[0]!r} twice; each column must appear once.")
     missing = [c for c in columns if c not in header]
     if missing:
         raise InputError(f"{path}: missing column{'s' if len(missing) > 1 else ''} "
@@ -93,6 +119,11 @@ def read_trajectory(path: str | Path, columns=CARTPOLE_COLUMNS, optional=("u",))
     if back.size:
         r = back[0] + 3
         raise InputError(f"{path}: row {r}: time goes backwards (t = {t[back[0] + 1]:g} s after {t[back[0]]:g} s).")
+    same = np.flatnonzero(np.diff(t) == 0)
+    if same.size:
+        r = same[0] + 3
+        raise InputError(f"{path}: row {r} repeats the time of row {r - 1} (t = {t[same[0]]:g} s); "
+                         f"each t must appear once.")
     n_in = sum(1 for c in columns[1:] if c in optional)
     states = data[:, 1: len(columns) - n_in]
     u = data[:, len(columns) - n_in:]
@@ -116,13 +147,33 @@ def write_trajectory(path: str | Path, traj: Trajectory) -> None:
     atomic_write_text(path, format_rows(columns, data))
 
 
+def check_output(path: str | Path, option: str = "--out") -> Path:
+    """Refuse an output path that cannot be a file (a folder, or under a file) before any work is done."""
+    path = Path(path)
+    if path.is_dir():
+        raise InputError(f"{option} {path}: is a folder; name a file to write.")
+    parent = next((p for p in path.parents if p.exists()), None)
+    if parent is not None and not parent.is_dir():
+        raise InputError(f"{option} {path}: {parent} is a file, not a folder; name a file in a folder.")
+    return path
+
+
 def atomic_write_text(path: str | Path, text: str) -> None:
     """Write to a temporary sibling and rename, so readers never see half a file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    atomic_write_bytes(path, text.encode())
+
+
+def atomic_write_bytes(path: str | Path, data: bytes) -> None:
+    """Write to a temporary sibling and rename; on failure nothing is left behind (no partial file, no .tmp)."""
+    path = check_output(path, "output")
     tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    tmp.replace(path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_bytes(data)
+        tmp.replace(path)
+    except OSError as exc:
+        tmp.unlink(missing_ok=True)
+        raise InputError(f"{path}: cannot write the file ({exc.strerror or exc}).") from None
 
 
 def swap_in_folder(tmp: str | Path, out: str | Path) -> None:

@@ -2,7 +2,7 @@
 
 
 def add_arguments(p):
-    p.add_argument("run", metavar="RUN.csv", help="a cart-pole trajectory CSV")
+    p.add_argument("run", metavar="RUN.csv", help="a cart-pole trajectory CSV (or gzip-compressed CSV)")
     p.add_argument("--plant", default=None, metavar="PLANT.yaml", help="plant parameters (default: the study's cart-pole)")
 
 
@@ -15,6 +15,9 @@ def run(args) -> int:
 
     plant = load_plant(args.plant)
     traj = read_trajectory(args.run)
+    if not traj.duration > 0:
+        from ..errors import InputError
+        raise InputError(f"{args.run}: the run lasts 0 s (one row); evaluating it needs at least two rows.")
     result = evaluate(traj)
     result["left_track"] = bool(result["max_abs_x_m"] > plant.track_half_length)
     print(json.dumps(result, indent=1))

@@ -4,11 +4,18 @@
 def add_arguments(p):
     p.add_argument("task", metavar="TASK.json", help="a task definition file, or 'upright' for the true cart-pole task")
     p.add_argument("--plant", default=None, metavar="PLANT.yaml", help="plant parameters (default: the study's cart-pole)")
-    p.add_argument("--duration", type=float, default=30.0, help="seconds to run (default 30)")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", required=True, metavar="RUN.csv")
-    for name, kind in (("q", float), ("R", float), ("horizon", float), ("dt", float), ("replan-every", int)):
-        p.add_argument(f"--{name}", type=kind, default=None, help="ergodic SAC parameter (see docs/engine.md)")
+    p.add_argument("--duration", type=float, default=30.0, help="seconds to run")
+    p.add_argument("--seed", type=int, default=0, help="random seed of the run (the initial nominal control)")
+    p.add_argument("--out", required=True, metavar="RUN.csv", help="trajectory file to write")
+    from ..control.sac import SACConfig
+
+    cfg = SACConfig()
+    for name, kind, what in (("q", float, "ergodic cost weight"), ("R", float, "control weight"),
+                             ("horizon", float, "prediction horizon T (s)"), ("dt", float, "control step (s)"),
+                             ("replan-every", int, "control steps between SAC cycles")):
+        default = getattr(cfg, name.replace("-", "_"))
+        p.add_argument(f"--{name}", type=kind, default=None,
+                       help=f"ergodic SAC: {what} (default: {default:g}; see docs/engine.md)")
 
 
 def run(args) -> int:
@@ -16,13 +23,14 @@ def run(args) -> int:
     from ..definitions import TaskDefinition, cartpole_features, upright
     from ..errors import InputError
     from ..systems import CartPole, load_plant
-    from ..trajectories import write_trajectory
+    from ..trajectories import check_output, write_trajectory
 
     plant = load_plant(args.plant)
     if not isinstance(plant, CartPole):
         raise InputError(f"{args.plant}: reconstruct runs the cart-pole; use the Python API for other systems.")
-    if args.duration <= 0:
+    if not args.duration > 0:
         raise InputError(f"--duration must be positive, got {args.duration}.")
+    check_output(args.out)
     space = cartpole_features()
     definition = upright(space) if args.task == "upright" else TaskDefinition.load(args.task, expect=space)
     cfg = with_overrides(SACConfig(), q=args.q, R=args.R, horizon=args.horizon, dt=args.dt,

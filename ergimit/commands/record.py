@@ -41,7 +41,9 @@ def run(args) -> int:
     if args.system == "arm":
         return _record_arm(args)
     from ..recorder.cartpole import open_recorder, run_window
+    from ..recorder.replay import require_display
 
+    require_display("recording needs a window (run it on a desktop, or over ssh -X)")
     rec = open_recorder(args.out, args.subject, study=args.study, negative=args.negative, device=args.input)
     print("space starts an attempt, esc quits; each attempt is saved as soon as it ends.")
     run_window(rec)

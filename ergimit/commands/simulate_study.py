@@ -1,20 +1,20 @@
-"""`python -m ergimit simulate-study --out DIR --seed S`: the simulated 24-participant cart-pole study."""
+"""`python -m ergimit simulate-study --out DIR [--seed S]`: the simulated 24-participant cart-pole study."""
 
 from __future__ import annotations
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("--out", required=True, metavar="DIR", help="study folder to write (replaced if it is a study)")
-    parser.add_argument("--seed", required=True, type=int, metavar="S",
-                        help="seed of the population and of every attempt")
-    parser.add_argument("--subjects", type=int, default=24, metavar="N", help="participants S01..SN (default 24)")
-    parser.add_argument("--sets", type=int, default=3, help="sets per participant (default 3)")
-    parser.add_argument("--attempts", type=int, default=30, help="attempts per set (default 30)")
-    parser.add_argument("--duration", type=float, default=30.0, metavar="S", help="attempt length in s (default 30)")
+    parser.add_argument("--seed", default=2021, type=int, metavar="S",
+                        help="seed of the population and of every attempt (the pipeline's)")
+    parser.add_argument("--subjects", type=int, default=24, metavar="N", help="participants S01..SN")
+    parser.add_argument("--sets", type=int, default=3, help="sets per participant")
+    parser.add_argument("--attempts", type=int, default=30, help="attempts per set")
+    parser.add_argument("--duration", type=float, default=30.0, metavar="S", help="attempt length in s")
     parser.add_argument("--format", choices=("csv.gz", "csv"), default="csv.gz",
-                        help="trial files: gzip-compressed (default, ~78 MB for the full study) or plain CSV")
+                        help="trial files: gzip-compressed (~78 MB for the full study) or plain CSV")
     parser.add_argument("--workers", type=int, default=2, metavar="N",
-                        help="processes simulating participants in parallel (same bytes for any N; default 2)")
+                        help="processes simulating participants in parallel (same bytes for any N)")
 
 
 def run(args) -> int:

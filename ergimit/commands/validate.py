@@ -17,8 +17,10 @@ def add_arguments(parser) -> None:
 
 def run(args) -> int:
     from ..study.validate import validate_study
-    from ..trajectories import atomic_write_text
+    from ..trajectories import atomic_write_text, check_output
 
+    if args.summary:
+        check_output(args.summary, "--summary")
     report = validate_study(args.folder, tolerance=args.tolerance)
     for message in report.warnings:
         print(f"ergimit validate: warning: {message}", file=sys.stderr)

@@ -8,8 +8,10 @@ needed): GIF through Pillow, MP4 through an ffmpeg executable on PATH.
 
 from __future__ import annotations
 
+import os
 import shutil
 import subprocess
+import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -104,8 +106,10 @@ def load_replay(folder, subject: str, set_: int, attempt: int, reconstruction=No
     return Replay(study.plant, success, panels)
 
 
-def write_animation(replay: Replay, path, fps: float, width: int) -> int:
-    """Write the replay as a GIF or MP4 about `width` pixels wide (16:9 a panel); the number of frames written."""
+def write_animation(replay: Replay, path, fps: float, width: int, progress=None) -> int:
+    """Write the replay as a GIF or MP4 about `width` pixels wide (16:9 a panel); the number of frames written.
+
+    `progress(done, total)` is called after each frame is drawn (a long GIF takes a minute)."""
     path = Path(path)
     kind = path.suffix.lower()
     if kind not in (".gif", ".mp4"):
@@ -121,10 +125,14 @@ def write_animation(replay: Replay, path, fps: float, width: int) -> int:
     times = replay.frame_times(fps)
 
     def frames():
-        for t in times:
+        for i, t in enumerate(times, start=1):
             replay.draw(surface, views, float(t))
             yield pygame.image.tobytes(surface, "RGB")
+            if progress is not None:
+                progress(i, len(times))
 
+    if path.is_dir():
+        raise InputError(f"--out {path}: is a folder; name a .gif or .mp4 file to write.")
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp{kind}")
     try:
@@ -166,14 +174,41 @@ def _write_mp4(ffmpeg: str, path: Path, frames, size, fps: float) -> None:
             raise InputError(f"{path}: ffmpeg failed (exit {proc.returncode}) writing the video.")
 
 
+def display_problem(environ=None, platform: str | None = None) -> str | None:
+    """Why no window can open here (None if one can): on Linux and BSD, SDL needs an X11 or Wayland display.
+
+    Without one, SDL falls back to drivers that print XDG_RUNTIME_DIR warnings and may never return,
+    so the check comes before pygame touches the display. SDL_VIDEODRIVER set by the user is trusted.
+    """
+    environ = os.environ if environ is None else environ
+    platform = sys.platform if platform is None else platform
+    if environ.get("SDL_VIDEODRIVER") or not platform.startswith(("linux", "freebsd", "openbsd", "netbsd")):
+        return None
+    if environ.get("DISPLAY") or environ.get("WAYLAND_DISPLAY"):
+        return None
+    return "no display to open a window on (neither DISPLAY nor WAYLAND_DISPLAY is set)"
+
+
+def require_display(instead: str) -> None:
+    """Raise the one-sentence InputError of `display_problem`, saying what to do `instead`."""
+    problem = display_problem()
+    if problem:
+        raise InputError(f"{problem}; {instead}.")
+
+
 def play(replay: Replay) -> None:
     """Animate in a window in real time: space pauses and resumes, esc or closing the window stops."""
     from .cartpole import open_window
 
+    require_display("write the animation to a file with --out FILE.gif (or .mp4)")
     n = len(replay.panels)
     width = min(WINDOW[0], round(WINDOW[1] * 16 / (9 * n)))
     size = (width, round(n * width * 9 / 16))
-    screen = open_window("ergimit replay", size)
+    try:
+        screen = open_window("ergimit replay", size)
+    except pygame.error as exc:
+        pygame.display.quit()
+        raise InputError(f"cannot open a window ({exc}); write the animation to a file with --out FILE.gif.") from None
     views = replay.views(size)
     clock = pygame.time.Clock()
     t, paused, last = 0.0, False, time.perf_counter()

@@ -96,7 +96,7 @@ def reconstruction_dirs(subject):
 
 
 def learn_arguments(wildcards, input):
-    """The demos of one definition as `learn` arguments: positives, --negative ..., --uniform (negonly)."""
+    """The demos of one definition as `learn` arguments: positives, --negative N each, --uniform (negonly)."""
     plan = EXPERT_DEFINITIONS if wildcards.subject == EXPERT else SUBJECT_DEFINITIONS
     if wildcards.definition not in plan:
         raise WorkflowError(f"no task definition {wildcards.definition!r} for subject {wildcards.subject!r}; "
@@ -105,7 +105,7 @@ def learn_arguments(wildcards, input):
     roles = plan[wildcards.definition]
     args = [str(p) for p in demo_paths(table, "positive")] if "positive" in roles else []
     if "negative" in roles:
-        args += ["--negative"] + [str(p) for p in demo_paths(table, "negative")]
+        args += [a for p in demo_paths(table, "negative") for a in ("--negative", str(p))]
         if "positive" not in roles:
             args.append("--uniform")
     return " ".join(args)
