@@ -28,7 +28,11 @@ def run(args) -> int:
     from ..definitions import cartpole_features, learn
     from ..trajectories import check_output, read_trajectory
 
+    from ..errors import InputError
+
     space = cartpole_features(args.theta_dot_max, args.K)
+    if not 0.0 <= args.negative_weight < 1.0:
+        raise InputError(f"--negative-weight {args.negative_weight:g}: gamma must be in [0, 1).")
     check_output(args.out)
     pos = [read_trajectory(f) for f in args.positives]
     neg = [read_trajectory(f) for f in args.negative]

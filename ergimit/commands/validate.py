@@ -19,6 +19,10 @@ def run(args) -> int:
     from ..study.validate import validate_study
     from ..trajectories import atomic_write_text, check_output
 
+    from ..errors import InputError
+
+    if args.tolerance is not None and not args.tolerance >= 0:
+        raise InputError(f"--tolerance {args.tolerance:g}: the length tolerance must be a number of seconds >= 0.")
     if args.summary:
         check_output(args.summary, "--summary")
     report = validate_study(args.folder, tolerance=args.tolerance)

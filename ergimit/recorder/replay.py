@@ -111,6 +111,8 @@ def write_animation(replay: Replay, path, fps: float, width: int, progress=None)
 
     `progress(done, total)` is called after each frame is drawn (a long GIF takes a minute)."""
     path = Path(path)
+    if path.is_dir():
+        raise InputError(f"--out {path}: is a folder; name a .gif or .mp4 file to write.")
     kind = path.suffix.lower()
     if kind not in (".gif", ".mp4"):
         raise InputError(f"--out {path}: unknown animation kind {path.suffix!r}; use .gif or .mp4.")
@@ -131,8 +133,6 @@ def write_animation(replay: Replay, path, fps: float, width: int, progress=None)
             if progress is not None:
                 progress(i, len(times))
 
-    if path.is_dir():
-        raise InputError(f"--out {path}: is a folder; name a .gif or .mp4 file to write.")
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.tmp{kind}")
     try:

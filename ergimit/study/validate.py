@@ -80,7 +80,7 @@ def validate_study(folder: str | Path, tolerance: float | None = None) -> Valida
         return report
     plant, protocol = _check_study_yaml(folder / "study.yaml", report)
     if protocol is not None and tolerance is not None:
-        protocol = {**protocol, "length_tolerance": float(tolerance)}
+        protocol = {**protocol, "length_tolerance": float(tolerance), "_tolerance_from": "--tolerance"}
     subjects = _check_participants(folder / "participants.csv", report)
     trials_dir = folder / "trials"
     if not trials_dir.is_dir():
@@ -375,6 +375,7 @@ def _check_time(t, sets, att, r0, at, errors) -> bool:
 def _check_lengths(t, groups, sets, att, source, r0, protocol, errors, warnings) -> None:
     """Each attempt lasts at least attempt_length - length_tolerance (warn if it starts late or runs long)."""
     length, tol = float(protocol["attempt_length"]), float(protocol["length_tolerance"])
+    of = f"of {protocol['_tolerance_from']}" if "_tolerance_from" in protocol else "in study.yaml"
     starts = np.array([t[g].min() for g in groups])
     durations = np.array([t[g].max() for g in groups]) - starts
     short = np.flatnonzero(durations < length - tol - TIME_SLACK)
@@ -383,7 +384,7 @@ def _check_lengths(t, groups, sets, att, source, r0, protocol, errors, warnings)
         more = f"; {short.size - 1} more attempts are too short" if short.size > 1 else ""
         errors.append(f"{source}: set {sets[g[0]]}, attempt {att[g[0]]} (from row {g[0] + r0}) lasts "
                       f"{durations[short[0]]:g} s, shorter than attempt_length {length:g} s minus "
-                      f"length_tolerance {tol:g} s in study.yaml{more}.")
+                      f"length_tolerance {tol:g} s {of}{more}.")
     long_ = np.flatnonzero(durations > length + tol + TIME_SLACK)
     if long_.size:
         g = groups[long_[0]]
