@@ -77,3 +77,95 @@ def test_negatives_alone_need_uniform(tmp_path, upright_csv):
     assert r.returncode != 0 and "need --uniform" in r.stderr
     r = ergimit("learn", "--negative", upright_csv, "--uniform", "--out", tmp_path / "t.json")
     assert r.returncode == 0 and "negonly" in r.stdout
+
+
+# ---------------------------------------------------------------------------------------------
+# Conventions: --version, grouped --help, defaults and an example in every sub-command's --help
+# ---------------------------------------------------------------------------------------------
+
+import argparse  # noqa: E402
+import shlex  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import yaml  # noqa: E402
+
+from ergimit import __version__  # noqa: E402
+from ergimit.cli import COMMANDS, EXAMPLES, HelpFormatter, PIPELINE_STEPS, USER_COMMANDS, build_parser, parse  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_version():
+    r = ergimit("--version")
+    assert r.returncode == 0 and r.stdout.strip() == f"ergimit {__version__}"
+
+
+def test_top_help_lists_the_user_commands_first_and_the_pipeline_apart():
+    r = ergimit("--help")
+    assert r.returncode == 0
+    text = r.stdout
+    users, steps = text.index("\ncommands:\n"), text.index("\npipeline steps")
+    assert users < steps
+    listed = [ln.split()[0] for ln in text[users:steps].splitlines()[2:] if ln.startswith("  ")]
+    assert listed == list(USER_COMMANDS)
+    assert listed[:5] == ["learn", "reconstruct", "evaluate", "validate", "import-ros"]
+    assert listed[-2:] == ["record", "replay"]
+    for name in PIPELINE_STEPS:
+        assert f"\n  {name} " in text[steps:]
+    assert set(USER_COMMANDS) | set(PIPELINE_STEPS) == set(COMMANDS)
+
+
+def _options(parser):
+    """(sub-command path, action) of every option of every (nested) sub-parser."""
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for name, child in action.choices.items():
+                for path, a in _options(child):
+                    yield (name,) + path, a
+        else:
+            yield (), action
+
+
+@pytest.mark.parametrize("name", list(COMMANDS))
+def test_every_sub_command_shows_its_defaults_and_an_example(name):
+    parser = build_parser(name)
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[name]
+    text = sub.format_help()
+    assert "\nexample:\n  python -m ergimit " + name in text
+    for path, action in _options(sub):
+        default = action.default
+        if action.option_strings and default not in (None, False, [], argparse.SUPPRESS) \
+                and not isinstance(action, argparse._HelpAction):
+            assert "default" in HelpFormatter("x")._expand_help(action), (name, path, action.option_strings)
+
+
+@pytest.mark.parametrize("name", [n for n in EXAMPLES if n in COMMANDS])
+def test_every_example_parses(name):
+    argv = shlex.split(EXAMPLES[name])
+    assert argv[:4] == ["python", "-m", "ergimit", name]
+    args = parse(argv[3:])
+    assert args.command == name
+
+
+def test_negative_takes_one_file_and_does_not_swallow_positives():
+    args = parse(["learn", "--negative", "n1.csv", "p1.csv", "--negative", "n2.csv", "p2.csv", "--out", "t.json"])
+    assert args.positives == ["p1.csv", "p2.csv"] and args.negative == ["n1.csv", "n2.csv"]
+    args = parse(["learn", "good1.csv", "good2.csv", "--negative", "bad1.csv", "--out", "task.json"])  # README's
+    assert args.positives == ["good1.csv", "good2.csv"] and args.negative == ["bad1.csv"]
+    with pytest.raises(SystemExit):
+        parse(["learn", "p.csv", "--negative", "n.csv", "--bogus", "--out", "t.json"])
+    with pytest.raises(SystemExit):  # a stray file is an error where no positional list takes it
+        parse(["evaluate", "run.csv", "--plant", "p.yaml", "other.csv"])
+
+
+def test_simulations_are_seeded_like_the_pipeline():
+    config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
+    assert parse(["simulate-study", "--out", "s"]).seed == config["simulation"]["seed"] == 2021
+    assert parse(["simulate-expert", "--out", "e"]).seed == config["expert"]["seed"]
+
+
+def test_learn_defaults_are_the_library_s():
+    from ergimit.definitions import CARTPOLE_K, THETA_DOT_MAX
+
+    args = parse(["learn", "p.csv", "--out", "t.json"])
+    assert (args.K, args.theta_dot_max, args.negative_weight) == (CARTPOLE_K, THETA_DOT_MAX, 0.5)
