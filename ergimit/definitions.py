@@ -17,7 +17,7 @@ import numpy as np
 
 from .errors import InputError
 from .spectral import Basis
-from .trajectories import Trajectory, atomic_write_text
+from .trajectories import Trajectory, atomic_write_text, read_text
 
 FORMAT = "ergimit-task-definition/1"
 
@@ -117,9 +117,7 @@ class TaskDefinition:
         """Read a definition file; with `expect`, refuse one over another feature space."""
         path = Path(path)
         try:
-            spec = json.loads(path.read_text())
-        except OSError as exc:
-            raise InputError(f"{path}: cannot read the task definition ({exc.strerror}).") from None
+            spec = json.loads(read_text(path, "task definition"))
         except json.JSONDecodeError as exc:
             raise InputError(f"{path}: not valid JSON (line {exc.lineno}: {exc.msg}).") from None
         if not isinstance(spec, dict) or spec.get("format") != FORMAT:
@@ -133,7 +131,7 @@ class TaskDefinition:
             raise InputError(f"{path}: malformed task definition (missing field {exc}).") from None
         except (TypeError, ValueError) as exc:
             raise InputError(f"{path}: malformed task definition ({exc}).") from None
-        if isinstance(K, float) and K == int(K):
+        if isinstance(K, float) and K.is_integer():
             K = int(K)
         problem = space_problem(names, lo, hi, periodic, K)
         if problem is None and not all(isinstance(v, bool) for v in periodic):

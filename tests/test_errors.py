@@ -167,3 +167,16 @@ def test_replay_without_a_display_returns_at_once(inputs):
     code = subprocess.run([sys.executable, "-c", "import ergimit.recorder.replay"], env=env).returncode
     startup = time.perf_counter() - start
     assert code == 0 and elapsed - startup < 1.0
+
+
+def test_replay_to_a_file_shows_its_progress(inputs, tmp_path, capsys, monkeypatch):
+    """A long GIF takes a while: a line at every tenth of the frames, on stderr; no display needed."""
+    out = tmp_path / "attempt.gif"
+    code, stdout, err = run_in(inputs, ["replay", "study", "--subject", "S01", "--set", "1", "--attempt", "1",
+                                        "--out", str(out), "--fps", "10", "--width", "160"], capsys, monkeypatch)
+    assert code == 0 and out.is_file()
+    lines = err.strip().splitlines()
+    assert lines[0] == f"ergimit replay: {out}: 1 of 21 frames drawn"
+    assert lines[-1] == f"ergimit replay: {out}: 21 of 21 frames drawn"
+    assert len(lines) == 11
+    assert "21 frames" in stdout

@@ -123,7 +123,10 @@ def _check_study_yaml(path: Path, report: ValidationReport) -> tuple[CartPole | 
                              f"participants.csv and trials/ (see data/raw/README.md).")
         return None, None
     try:
-        config = yaml.safe_load(path.read_text())
+        config = yaml.safe_load(path.read_bytes().decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        report.errors.append(f"{path}: byte {exc.start} is not UTF-8 text; study.yaml must be a UTF-8 YAML file.")
+        return None, None
     except yaml.YAMLError as exc:
         report.errors.append(f"{path}: {yaml_problem(exc)}.")
         return None, None

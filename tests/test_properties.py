@@ -1,0 +1,315 @@
+"""Random corruptions of valid files never end in a traceback or a partial output (hypothesis).
+
+Each property starts from a valid file (a trajectory, a task definition, a study folder, a ROS
+export), corrupts it (truncation, byte flips, NaN/inf/empty/garbage cells, a column dropped or
+added, rows shuffled or repeated, another encoding, gzip) and runs the reader or the command
+in-process: it either succeeds (exit 0, a complete output) or refuses with exit 2 and sentences
+on stderr, writing nothing. Examples are derandomised and few, so CI stays fast and repeatable.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import gzip
+import io
+import json
+import math
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import yaml
+from hypothesis import HealthCheck, event, given, settings
+from hypothesis import strategies as st
+
+from ergimit.cli import main
+from ergimit.definitions import TaskDefinition, upright
+from ergimit.errors import InputError
+from ergimit.study.format import DEFAULT_PROTOCOL, format_trial_rows, write_participants, write_study_yaml
+from ergimit.systems import default_plant_path
+from ergimit.trajectories import format_rows, read_trajectory
+
+SETTINGS = settings(max_examples=40, deadline=None, derandomize=True, database=None,
+                    suppress_health_check=[HealthCheck.too_slow])
+
+CELLS = ["nan", "NaN", "inf", "-inf", "1e309", "", " ", "abc", "0x10", "1,2", "\"3\"", "--1", "1e-400", "0"]
+ENCODINGS = ["utf-16", "utf-32", "utf-8-sig", "cp1252"]
+
+
+# ---------------------------------------------------------------------------------------------
+# Valid files and their corruptions
+# ---------------------------------------------------------------------------------------------
+
+
+def trajectory_bytes(n=61) -> bytes:
+    t = np.arange(n) / 60.0
+    data = np.column_stack([t, math.pi - 0.3 * np.cos(2 * t), 0.6 * np.sin(2 * t), 0.1 * t, np.full(n, 0.1),
+                            np.zeros(n)])
+    return format_rows(("t", "theta", "theta_dot", "x", "x_dot", "u"), data).encode()
+
+
+def trials_bytes(n=61) -> bytes:
+    t = np.arange(n) / 60.0
+    states = np.column_stack([math.pi - 0.3 * np.cos(2 * t), 0.6 * np.sin(2 * t), np.zeros(n), np.zeros(n)])
+    return format_trial_rows("S01", 1, 1, t, states, np.zeros(n), header=True).encode()
+
+
+def ros_bytes(n=61) -> bytes:
+    """A newer-variant `rostopic echo -p` export of one trial: placeholder row, then the simulation clock."""
+    rows = ["%time,field.sys_time,field.q0,field.q1,field.dq0,field.dq1,field.sac0,field.u0",
+            "0,0.0,0.0,0.0,0.0,0.0,0.0,1.5"]
+    for i in range(n):
+        rows.append(f"{1000 + i},{(i + 0.5) / 60:.6f},{math.pi - 0.01 * i:.6f},{0.5 + 0.001 * i:.6f},-0.6,0.06,0.0,0.25")
+    return ("\n".join(rows) + "\n").encode()
+
+
+def definition_bytes() -> bytes:
+    return (json.dumps(upright().to_dict(), indent=1) + "\n").encode()
+
+
+def _lines(data: bytes) -> list[str]:
+    return data.decode("latin-1").split("\n")
+
+
+def _join(lines: list[str]) -> bytes:
+    return "\n".join(lines).encode("latin-1")
+
+
+@st.composite
+def corruption(draw, data: bytes) -> bytes:
+    """`data` after one corruption of a randomly drawn kind."""
+    kind = draw(st.sampled_from(["truncate", "flip", "cell", "drop-column", "extra-column", "shuffle",
+                                 "duplicate", "encoding", "gzip", "blank-line"]))
+    lines = _lines(data)
+    body = [i for i, ln in enumerate(lines[1:], start=1) if ln]
+    if not data:
+        return data
+    if not body and kind in ("shuffle", "duplicate", "blank-line"):
+        kind = "flip"
+    if kind == "truncate":
+        return data[:draw(st.integers(0, len(data) - 1))]
+    if kind == "flip":
+        out = bytearray(data)
+        for _ in range(draw(st.integers(1, 4))):
+            out[draw(st.integers(0, len(out) - 1))] = draw(st.integers(0, 255))
+        return bytes(out)
+    if kind == "cell":
+        r = draw(st.sampled_from([0] + body))
+        cells = lines[r].split(",")
+        cells[draw(st.integers(0, len(cells) - 1))] = draw(st.sampled_from(CELLS))
+        lines[r] = ",".join(cells)
+        return _join(lines)
+    if kind in ("drop-column", "extra-column"):
+        width = len(lines[0].split(","))
+        c = draw(st.integers(0, width - 1 if kind == "drop-column" else width))
+        some = draw(st.booleans())  # the change on every line, or on the header only
+        for i, ln in enumerate(lines):
+            if ln and (i == 0 or some):
+                cells = ln.split(",")
+                if kind == "drop-column":
+                    del cells[min(c, len(cells) - 1)]
+                else:
+                    cells.insert(c, "extra" if i == 0 else "1")
+                lines[i] = ",".join(cells)
+        return _join(lines)
+    if kind == "shuffle":
+        rows = [lines[i] for i in body]
+        order = draw(st.permutations(range(len(rows))))
+        return _join([lines[0]] + [rows[i] for i in order] + [""])
+    if kind == "duplicate":
+        r = draw(st.sampled_from(body))
+        return _join(lines[:r + 1] + [lines[r]] * draw(st.integers(1, 3)) + lines[r + 1:])
+    if kind == "blank-line":
+        r = draw(st.sampled_from(body))
+        return _join(lines[:r] + [""] + lines[r:])
+    if kind == "encoding":
+        return data.decode("latin-1").encode(draw(st.sampled_from(ENCODINGS)))
+    packed = gzip.compress(data, mtime=0)
+    return packed[:draw(st.integers(10, len(packed)))] if draw(st.booleans()) else packed
+
+
+def corrupted(data: bytes):
+    """One to three corruptions in a row."""
+    return st.integers(1, 3).flatmap(lambda k: _chain(data, k))
+
+
+def _chain(data: bytes, k: int):
+    s = corruption(data)
+    for _ in range(k - 1):
+        s = s.flatmap(corruption)
+    return s
+
+
+# ---------------------------------------------------------------------------------------------
+# Running a command in-process
+# ---------------------------------------------------------------------------------------------
+
+
+def run(argv) -> tuple[int, str, str]:
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        try:
+            code = main([str(a) for a in argv])
+        except SystemExit as exc:
+            code = exc.code
+    return code, out.getvalue(), err.getvalue()
+
+
+def assert_clean_refusal_or_success(argv, code, err, folder: Path) -> None:
+    """Exit 0, or exit 2 with sentences `ergimit CMD: error: ...` on stderr; never a .tmp left behind."""
+    assert code in (0, 2), (argv, code, err)
+    event(f"exit {code}")
+    lines = err.strip().splitlines()
+    assert all(ln.startswith(f"ergimit {argv[0]}: ") for ln in lines), err
+    if code == 2:
+        errors = [ln for ln in lines if ln.startswith(f"ergimit {argv[0]}: error: ")]
+        assert errors and all(ln.endswith(".") for ln in errors), err
+    assert not list(folder.rglob(".*tmp*")), list(folder.rglob("*"))
+
+
+@contextlib.contextmanager
+def scratch():
+    with tempfile.TemporaryDirectory() as d:
+        yield Path(d)
+
+
+# ---------------------------------------------------------------------------------------------
+# The properties
+# ---------------------------------------------------------------------------------------------
+
+
+@SETTINGS
+@given(corrupted(trajectory_bytes()))
+def test_the_trajectory_reader_and_learn(data):
+    with scratch() as d:
+        demo = d / "demo.csv"
+        demo.write_bytes(data)
+        try:
+            traj = read_trajectory(demo)
+        except InputError as exc:
+            assert str(exc).startswith(f"{demo}: ") and str(exc).endswith(".")
+        else:
+            assert np.isfinite(traj.t).all() and np.isfinite(traj.states).all()
+            assert (np.diff(traj.t) > 0).all()
+        argv = ["learn", demo, "--out", d / "task.json"]
+        code, _, err = run(argv)
+        assert_clean_refusal_or_success(argv, code, err, d)
+        if code == 0:
+            definition = TaskDefinition.load(d / "task.json")
+            assert np.isfinite(definition.phi_k).all()
+        else:
+            assert not (d / "task.json").exists()
+
+
+@SETTINGS
+@given(corrupted(trajectory_bytes()))
+def test_evaluate(data):
+    with scratch() as d:
+        run_csv = d / "run.csv"
+        run_csv.write_bytes(data)
+        argv = ["evaluate", run_csv]
+        code, out, err = run(argv)
+        assert_clean_refusal_or_success(argv, code, err, d)
+        if code == 0:
+            result = json.loads(out)
+            assert all(math.isfinite(v) for v in result.values() if not isinstance(v, (bool, type(None))))
+
+
+@st.composite
+def json_mutation(draw) -> bytes:
+    """A definition with one field changed to a wrong value (or its bytes corrupted)."""
+    spec = upright().to_dict()
+    kind = draw(st.sampled_from(["phi", "K", "box", "names", "periodic", "drop", "bytes"]))
+    odd = st.sampled_from([float("nan"), float("inf"), -1, 0, 2.5, "x", None, [], {}, True])
+    if kind == "phi":
+        spec["phi_k"][draw(st.integers(0, len(spec["phi_k"]) - 1))] = draw(odd)
+    elif kind == "K":
+        spec["features"]["K"] = draw(odd)
+    elif kind == "box":
+        spec["features"][draw(st.sampled_from(["lo", "hi"]))][draw(st.integers(0, 1))] = draw(odd)
+    elif kind == "names":
+        spec["features"]["names"] = draw(st.sampled_from([[], ["theta"], ["theta", "theta"], "theta", None]))
+    elif kind == "periodic":
+        spec["features"]["periodic"] = draw(st.sampled_from([[1, 0], [True], "yes", None]))
+    elif kind == "drop":
+        where = draw(st.sampled_from(["top", "features"]))
+        keys = spec if where == "top" else spec["features"]
+        del keys[draw(st.sampled_from(sorted(keys)))]
+    else:
+        return draw(corruption(definition_bytes()))
+    return json.dumps(spec).encode()
+
+
+@SETTINGS
+@given(json_mutation())
+def test_the_definition_loader(data):
+    with scratch() as d:
+        path = d / "task.json"
+        path.write_bytes(data)
+        try:
+            definition = TaskDefinition.load(path)
+        except InputError as exc:
+            assert str(exc).startswith(f"{path}: ") and str(exc).endswith("."), str(exc)
+        else:
+            space = definition.space
+            assert np.isfinite(definition.phi_k).all()
+            assert definition.phi_k.shape == ((space.K + 1) ** len(space.names),)
+            assert all(lo < hi for lo, hi in zip(space.lo, space.hi))
+
+
+def write_study(folder: Path, trials: bytes, suffix=".csv") -> None:
+    (folder / "trials").mkdir(parents=True)
+    write_study_yaml(folder, "tiny", yaml.safe_load(default_plant_path().read_text()),
+                     {**DEFAULT_PROTOCOL, "sets": 1, "attempts_per_set": 1, "attempt_length": 1.0})
+    write_participants(folder, pd.DataFrame({"subject": ["S01"]}))
+    (folder / "trials" / f"S01{suffix}").write_bytes(trials)
+
+
+STUDY_FILES = ["trials", "study.yaml", "participants.csv"]
+
+
+@st.composite
+def corrupted_study(draw):
+    which = draw(st.sampled_from(STUDY_FILES))
+    suffix = draw(st.sampled_from([".csv", ".csv.gz"])) if which == "trials" else ".csv"
+    with scratch() as d:  # the valid file to corrupt
+        write_study(d / "s", trials_bytes())
+        valid = (d / "s" / which).read_bytes() if which != "trials" else trials_bytes()
+    data = draw(corrupted(valid))
+    if which == "trials" and suffix == ".csv.gz":
+        data = gzip.compress(data, mtime=0)
+    return which, suffix, data
+
+
+@SETTINGS
+@given(corrupted_study())
+def test_the_study_validator(case):
+    which, suffix, data = case
+    with scratch() as d:
+        study = d / "study"
+        write_study(study, trials_bytes() if which != "trials" else data, suffix)
+        if which != "trials":
+            (study / which).write_bytes(data)
+        argv = ["validate", study, "--summary", d / "validated.json"]
+        code, _, err = run(argv)
+        assert_clean_refusal_or_success(argv, code, err, d)
+        assert (d / "validated.json").exists() == (code == 0)
+
+
+@SETTINGS
+@given(corrupted(ros_bytes()))
+def test_import_ros(data):
+    with scratch() as d:
+        export = d / "pump.csv"
+        export.write_bytes(data)
+        out = d / "study"
+        argv = ["import-ros", export, "--subject", "R01", "--set", "1", "--out", out]
+        code, _, err = run(argv)
+        assert_clean_refusal_or_success(argv, code, err, d)
+        if code == 2:
+            assert not out.exists() or not any(out.rglob("*")), "a refused import wrote files"
+        else:
+            code, _, err = run(["validate", out])
+            assert code == 0, err
