@@ -164,7 +164,7 @@ def test_replay_without_a_display_returns_at_once(inputs):
     # Python and pygame start-up are part of it; the check itself runs before the study is read.
     assert elapsed < 5.0
     start = time.perf_counter()
-    code = subprocess.run([sys.executable, "-c", "import ergimit.recorder.replay"], env=env).returncode
+    code = subprocess.run([sys.executable, "-c", "import ergimit.cli"], env=env).returncode
     startup = time.perf_counter() - start
     assert code == 0 and elapsed - startup < 1.0
 

@@ -40,10 +40,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args) -> int:
     if args.system == "arm":
         return _record_arm(args)
-    from ..recorder.cartpole import open_recorder, run_window
-    from ..recorder.replay import require_display
+    from ..recorder.display import require_display
 
     require_display("recording needs a window (run it on a desktop, or over ssh -X)")
+    from ..recorder.cartpole import open_recorder, run_window
+
     rec = open_recorder(args.out, args.subject, study=args.study, negative=args.negative, device=args.input)
     print("space starts an attempt, esc quits; each attempt is saved as soon as it ends.")
     run_window(rec)

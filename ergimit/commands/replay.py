@@ -38,12 +38,14 @@ class Progress:
 
 def run(args) -> int:
     from ..errors import InputError
-    from ..recorder.replay import load_replay, play, require_display, write_animation
+    from ..recorder.display import require_display
 
     if args.width < 160:
         raise InputError(f"--width {args.width}: use at least 160 pixels.")
-    if args.out is None:  # before reading the study: without a display, say so at once
+    if args.out is None:  # before pygame and the study are loaded: without a display, say so at once
         require_display("write the animation to a file with --out FILE.gif (or .mp4)")
+    from ..recorder.replay import load_replay, play, write_animation
+
     replay = load_replay(args.folder, args.subject, args.set_, args.attempt, args.reconstruction)
     if args.out is None:
         play(replay)

@@ -8,10 +8,8 @@ needed): GIF through Pillow, MP4 through an ffmpeg executable on PATH.
 
 from __future__ import annotations
 
-import os
 import shutil
 import subprocess
-import sys
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -24,6 +22,7 @@ from ..evaluation import inside_success
 from ..study.format import attempt_trajectory, read_study
 from ..systems import CartPole
 from ..trajectories import Trajectory, read_trajectory
+from .display import require_display
 from .render import RECONSTRUCTION, RECORDED, Hud, Palette, View, draw_panel
 
 WINDOW = (960, 810)  # px, the largest replay window (two 16:9 panels get 720 x 405 each)
@@ -172,28 +171,6 @@ def _write_mp4(ffmpeg: str, path: Path, frames, size, fps: float) -> None:
         proc.stdin.close()
         if proc.wait() != 0:
             raise InputError(f"{path}: ffmpeg failed (exit {proc.returncode}) writing the video.")
-
-
-def display_problem(environ=None, platform: str | None = None) -> str | None:
-    """Why no window can open here (None if one can): on Linux and BSD, SDL needs an X11 or Wayland display.
-
-    Without one, SDL falls back to drivers that print XDG_RUNTIME_DIR warnings and may never return,
-    so the check comes before pygame touches the display. SDL_VIDEODRIVER set by the user is trusted.
-    """
-    environ = os.environ if environ is None else environ
-    platform = sys.platform if platform is None else platform
-    if environ.get("SDL_VIDEODRIVER") or not platform.startswith(("linux", "freebsd", "openbsd", "netbsd")):
-        return None
-    if environ.get("DISPLAY") or environ.get("WAYLAND_DISPLAY"):
-        return None
-    return "no display to open a window on (neither DISPLAY nor WAYLAND_DISPLAY is set)"
-
-
-def require_display(instead: str) -> None:
-    """Raise the one-sentence InputError of `display_problem`, saying what to do `instead`."""
-    problem = display_problem()
-    if problem:
-        raise InputError(f"{problem}; {instead}.")
 
 
 def play(replay: Replay) -> None:
