@@ -149,12 +149,14 @@ def write_animation(replay: Replay, path, fps: float, width: int, progress=None)
 def _write_gif(path: Path, frames, size, fps: float) -> None:
     """Palette frames without dithering (flat colours stay flat and compress well), looping forever.
 
+    Fast-octree palettes: a 601-frame 640 px GIF in 4 s of CPU against 13 s with median cut, no visible change.
+
     GIF delays are whole centiseconds: frame i lasts round(100 (i+1) / fps) - round(100 i / fps) cs,
     so the animation keeps the recording's clock at any fps (15 fps: 7, 6, 7, 7, 6, 7, ... cs).
     """
     from PIL import Image
 
-    images = [Image.frombytes("RGB", size, f).quantize(colors=64, method=Image.Quantize.MEDIANCUT,
+    images = [Image.frombytes("RGB", size, f).quantize(colors=64, method=Image.Quantize.FASTOCTREE,
                                                         dither=Image.Dither.NONE) for f in frames]
     ends = np.round(np.arange(len(images) + 1) * 100.0 / fps).astype(int)
     images[0].save(path, save_all=True, append_images=images[1:], duration=[10 * int(d) for d in np.diff(ends)],

@@ -27,7 +27,7 @@ import yaml
 
 from ..errors import InputError
 from ..systems import CartPole, plant_from_dict
-from ..trajectories import Trajectory, atomic_write_text, format_rows
+from ..trajectories import Trajectory, atomic_write_bytes, atomic_write_text, format_rows
 
 TRIAL_COLUMNS = ("subject", "set", "attempt", "t", "theta", "theta_dot", "x", "x_dot", "u")
 OPTIONAL_TRIAL_COLUMNS = ("label",)
@@ -111,11 +111,8 @@ def write_participants(folder: str | Path, participants: pd.DataFrame) -> None:
 
 
 def _atomic_write_bytes(path: Path, data: bytes) -> None:
-    """Binary twin of `atomic_write_text`: write a temporary sibling, then rename."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_bytes(data)
-    tmp.replace(path)
+    """Binary twin of `atomic_write_text`: write a temporary sibling, then rename (no .tmp left on failure)."""
+    atomic_write_bytes(path, data)
 
 
 # ---------------------------------------------------------------------------------------------
