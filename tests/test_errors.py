@@ -180,3 +180,17 @@ def test_replay_to_a_file_shows_its_progress(inputs, tmp_path, capsys, monkeypat
     assert lines[-1] == f"ergimit replay: {out}: 21 of 21 frames drawn"
     assert len(lines) == 11
     assert "21 frames" in stdout
+
+
+@pytest.mark.parametrize("environ,platform,ok", [
+    ({}, "linux", False),
+    ({"DISPLAY": ":0"}, "linux", True),
+    ({"WAYLAND_DISPLAY": "wayland-0"}, "linux", True),
+    ({"SDL_VIDEODRIVER": "dummy"}, "linux", True),   # a driver the user named is trusted
+    ({}, "darwin", True),
+    ({}, "win32", True),
+])
+def test_display_check(environ, platform, ok):
+    from ergimit.recorder.display import display_problem
+
+    assert (display_problem(environ, platform) is None) == ok
