@@ -153,7 +153,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
 def parse(argv) -> argparse.Namespace:
     """Parsed arguments; a module's INTERMIXED attribute names the positional list that takes stray files
     (so `learn --negative bad.csv good.csv` reads good.csv as a positive, not as an error)."""
-    parser = build_parser(argv[0] if argv and argv[0] in COMMANDS else None)
+    parser = build_parser(argv[0] if argv and argv[0] in COMMANDS else "")
     args, extra = parser.parse_known_args(argv)
     if extra:
         sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction)).choices[args.command]
@@ -166,6 +166,9 @@ def parse(argv) -> argparse.Namespace:
 
 def main(argv=None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    if not argv:  # the overview, rather than "the following arguments are required"
+        build_parser(only="").print_help(sys.stderr)
+        return 2
     args = parse(argv)
     try:
         return int(importlib.import_module(args._module).run(args) or 0)
