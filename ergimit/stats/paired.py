@@ -1,4 +1,4 @@
-"""The study's statistics (method.md §5): paired comparisons of reconstructions with demonstrations.
+"""The paper's tests (docs/method.md §6.1): paired comparisons of reconstructions with demonstrations.
 
 Per subject and outcome, "demos" is the mean over the subject's selected positive demonstrations (the
 best attempts it was learned from) and a definition's value is the mean over its reconstruction seeds.
@@ -6,8 +6,8 @@ Each comparison a vs b pairs subjects that have both values and reports the pair
 mean difference a - b with its 95 % CI, Cohen's d_z = mean(d) / sd(d)), the Wilcoxon signed-rank test
 (zeros dropped) with the matched-pairs rank-biserial r = (R+ - R-) / (R+ + R-), the Holm-adjusted paired
 p over the whole table (the family), and the Welch t on the two unpaired samples, which is how the paper's
-printed figures read (method.md §5). Degenerate input (fewer than 2 pairs, zero variance) gives NaN and a
-note, never an exception. scipy and statsmodels do every distribution.
+printed figures read (docs/method.md §6.2). Degenerate input (fewer than 2 pairs, zero variance) gives NaN
+and a note, never an exception. scipy and statsmodels do every distribution.
 """
 
 from __future__ import annotations
