@@ -37,6 +37,7 @@ rule cartpole_all:
     input:
         f"{R}/metrics.csv",
         f"{R}/stats/comparisons.csv",
+        multiext(f"{R}/stats/", "equivalence.csv", "bootstrap.csv", "mixed_model.csv", "power.csv", "learning.csv"),
         multiext(f"{R}/figures/fig", "2.png", "3.png", "4.png"),
         f"{R}/summary.md",
         f"{R}/report/index.html",

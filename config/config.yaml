@@ -36,6 +36,12 @@ reconstruction:        # ergodic SAC from the hanging start
   seeds: [0, 1, 2]
   sac: {}              # overrides of ergimit.control.sac.SACConfig, e.g. {q: 1.0e5, horizon: 2.0}
 
+stats:                 # the statistics beside the paper's paired tests (docs/method.md §6)
+  alpha: 0.05          # significance level of the family (TOST, power and sensitivity)
+  equivalence_margin: 0.2   # TOST of "comparable" (posonly vs demos): +- this share of the demos' mean
+  bootstrap: {resamples: 9999, confidence: 0.95, seed: 2021}   # BCa CIs of the paired mean differences
+  power: 0.8           # target power of the sensitivity table
+
 sweep:                 # a parameter sweep (rule `sweep`, see config/sweep.yaml); table null runs none
   table: null          # TSV of settings, columns among K, horizon, q, negative_weight; first row = baseline
   subjects: 24         # the first N subjects of the study

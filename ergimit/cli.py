@@ -29,6 +29,8 @@ COMMANDS = {
     "reconstruct-subject": ("ergimit.commands.reconstruct_subject", "reconstruct a subject's task definitions for every seed"),
     "metrics": ("ergimit.commands.metrics", "evaluate every demo and reconstruction into metrics.csv"),
     "stats": ("ergimit.commands.stats", "the study's paired comparisons (comparisons.csv) from metrics.csv"),
+    "stats-review": ("ergimit.commands.stats_review", "equivalence, bootstrap CIs, mixed model and power tables"),
+    "stats-learning": ("ergimit.commands.stats_learning", "success by set and its contrasts (learning.csv)"),
     "figures": ("ergimit.commands.figures", "the paper's Figs. 2-4 from the pipeline's results (PNG and PDF)"),
     "subject-figures": ("ergimit.commands.subject_figures", "a subject's demos and definitions figures"),
     "report": ("ergimit.commands.report", "a subject's HTML report page"),

@@ -1,6 +1,6 @@
 """`python -m ergimit stats metrics.csv --validated validated.json --out-comparisons C.csv --out-subjects V.csv`.
 
-The study's paired comparisons (ergimit/stats.py) over the validated study's subjects; subjects missing a
+The study's paired comparisons (ergimit/stats/paired.py, docs/method.md §6.1) over the validated study's subjects; subjects missing a
 value are counted as excluded, never dropped silently. Also writes the per-subject values compared.
 """
 
@@ -16,18 +16,24 @@ def add_arguments(p) -> None:
                    help="per subject and outcome: the mean of each group (demos, definitions, expert)")
 
 
-def run(args) -> int:
+def validated_subjects(path) -> list[str]:
+    """The subjects of a validation summary (python -m ergimit validate --summary)."""
     import json
 
     from ..errors import InputError
+
+    try:
+        return list(json.loads(open(path).read())["subjects"])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise InputError(f"{path}: not a validation summary with a subjects list ({exc}).") from None
+
+
+def run(args) -> int:
     from ..stats import compare, format_table, subject_values
     from ..study.results import read_metrics
     from ..trajectories import atomic_write_text
 
-    try:
-        subjects = list(json.loads(open(args.validated).read())["subjects"])
-    except (OSError, ValueError, KeyError) as exc:
-        raise InputError(f"{args.validated}: not a validation summary with a subjects list ({exc}).") from None
+    subjects = validated_subjects(args.validated)
     metrics = read_metrics(args.metrics)
     extra = [s for s in dict.fromkeys(metrics["subject"]) if s not in subjects]
     values = subject_values(metrics, subjects + extra)

@@ -16,7 +16,7 @@ from itertools import combinations
 import numpy as np
 import pandas as pd
 
-from .paired import holm
+from .paired import holm, whole_numbers
 
 ATTEMPT_COLUMNS = ("subject", "set", "attempt", "label", "success_time_s", "duration_s")
 LEARNING_COLUMNS = ("term", "outcome", "model", "unit", "estimate", "se", "ci_low", "ci_high", "z", "p", "p_holm",
@@ -58,7 +58,7 @@ def learning(attempts: pd.DataFrame) -> pd.DataFrame:
         rows += _gee_contrasts(data, outcome, sets, contrasts, n_subjects)
     table = pd.DataFrame(rows)
     table["p_holm"] = holm(table["p"].to_numpy(float))
-    return table[list(LEARNING_COLUMNS)]
+    return whole_numbers(table[list(LEARNING_COLUMNS)], ("n_best", "n_worst"))
 
 
 def _gee_contrasts(data: pd.DataFrame, outcome: str, sets: list[int], contrasts, n_subjects: int) -> list[dict]:

@@ -116,6 +116,15 @@ def holm(p: np.ndarray) -> np.ndarray:
     return out
 
 
+def whole_numbers(frame: pd.DataFrame, columns) -> pd.DataFrame:
+    """`columns` as whole numbers (int) with NaN kept, so that format_table writes 3, not 3.0, and blank."""
+    frame = frame.copy()
+    for c in columns:
+        frame[c] = pd.Series([int(v) if np.isfinite(v) else np.nan for v in frame[c]], index=frame.index,
+                             dtype=object)
+    return frame
+
+
 def format_table(frame: pd.DataFrame) -> str:
     """CSV text with floats as repr and NaN as an empty cell (same numbers, same bytes)."""
     def cell(v):

@@ -11,6 +11,9 @@ import warnings
 
 import numpy as np
 import pandas as pd
+from scipy import stats
+
+from .paired import whole_numbers
 
 POWER_COLUMNS = ("comparison", "outcome", "n_pairs", "cohen_dz", "alpha", "m", "alpha_holm", "power",
                  "min_dz_holm", "min_dz_unadjusted", "n_needed_holm", "n_needed_unadjusted", "note")
@@ -28,11 +31,19 @@ def min_effect(n: int, alpha: float, power: float) -> float:
         return float(np.squeeze(TTestPower().solve_power(effect_size=None, nobs=n, alpha=alpha, power=power)))
 
 
+def _power(dz: float, n: int, alpha: float) -> float:
+    """Two-sided paired-t power from scipy's noncentral t, the check of statsmodels' roots (the wrong-sign
+    tail, below alpha / 2, underflows to NaN for a large noncentrality and counts as 0 there)."""
+    c, nc = stats.t.isf(alpha / 2, n - 1), abs(dz) * np.sqrt(n)
+    return float(stats.nct.sf(c, n - 1, nc) + np.nan_to_num(stats.nct.cdf(-c, n - 1, nc)))
+
+
 def subjects_needed(dz: float, alpha: float, power: float) -> tuple[float, str]:
     """(the fewest pairs n >= 2 whose two-sided paired t detects |dz| with `power` at `alpha`; note).
 
-    statsmodels' solve_power rounded up; where it fails (|dz| beyond ~5, whose power the noncentral t
-    gives as NaN), the first n from 2 up whose power in the effect's direction reaches `power`."""
+    statsmodels' solve_power, rounded up and checked with scipy's noncentral t (n reaches the power and
+    n - 1 does not). For |dz| beyond ~4 statsmodels' solver returns NaN or a wrong root at n < 5; there the
+    first n from 2 up that reaches the power is taken."""
     from statsmodels.stats.power import TTestPower
 
     if not np.isfinite(dz):
@@ -41,13 +52,16 @@ def subjects_needed(dz: float, alpha: float, power: float) -> tuple[float, str]:
         return np.nan, "d_z = 0: no number of subjects detects it"
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        n = float(np.squeeze(TTestPower().solve_power(effect_size=abs(dz), nobs=None, alpha=alpha, power=power)))
-        if np.isfinite(n):
-            return (float(max(2, np.ceil(n - 1e-9))), "") if n <= N_MAX else (
-                np.nan, f"|d_z| = {abs(dz):.3g} needs more than {N_MAX} subjects")
-        for n in range(2, 51):
-            if TTestPower().power(effect_size=abs(dz), nobs=n, alpha=alpha / 2, alternative="larger") >= power:
-                return float(n), ""
+        n0 = float(np.squeeze(TTestPower().solve_power(effect_size=abs(dz), nobs=None, alpha=alpha, power=power)))
+    if np.isfinite(n0) and n0 > N_MAX:
+        return np.nan, f"|d_z| = {abs(dz):.3g} needs more than {N_MAX} subjects"
+    if np.isfinite(n0):
+        n = int(max(2, np.ceil(n0 - 1e-9)))
+        if _power(dz, n, alpha) >= power and (n == 2 or _power(dz, n - 1, alpha) < power):
+            return float(n), ""
+    for n in range(2, 51):
+        if _power(dz, n, alpha) >= power:
+            return float(n), ""
     return np.nan, f"no solution for |d_z| = {abs(dz):.3g}"
 
 
@@ -67,7 +81,4 @@ def power_table(comparisons: pd.DataFrame, n_subjects: int, alpha: float, power:
         row.update(alpha=alpha, m=m, alpha_holm=a_holm, power=power,
                    min_dz_holm=min_effect(row["n_pairs"], a_holm, power),
                    min_dz_unadjusted=min_effect(row["n_pairs"], alpha, power))
-    table = pd.DataFrame(rows)[list(POWER_COLUMNS)]
-    for c in ("n_needed_holm", "n_needed_unadjusted"):   # whole numbers, blank where none
-        table[c] = pd.Series([int(v) if np.isfinite(v) else np.nan for v in table[c]], dtype=object)
-    return table
+    return whole_numbers(pd.DataFrame(rows)[list(POWER_COLUMNS)], ("n_needed_holm", "n_needed_unadjusted"))

@@ -1,4 +1,6 @@
-"""The paired comparisons of the study (ergimit/stats.py) and the per-subject values they compare."""
+"""The study's statistics (ergimit/stats/, docs/method.md §6): the paper's paired comparisons and the
+per-subject values they compare; beside them equivalence, bootstrap CIs, a mixed model, power
+(stats_review) and learning across sets from every attempt of the study (stats_learning)."""
 
 
 rule stats:
@@ -15,3 +17,43 @@ rule stats:
     shell:
         "python -m ergimit stats {input.metrics} --validated {input.validated}"
         " --out-comparisons {output.comparisons} --out-subjects {output.values} > {log} 2>&1"
+
+
+rule stats_review:
+    input:
+        metrics=f"{R}/metrics.csv",
+        validated=f"{R}/validated/study.json",
+    output:
+        equivalence=f"{R}/stats/equivalence.csv",
+        bootstrap=f"{R}/stats/bootstrap.csv",
+        mixed=f"{R}/stats/mixed_model.csv",
+        power=f"{R}/stats/power.csv",
+    params:
+        s=config["stats"],
+    log:
+        f"{LOGS}/stats_review.log",
+    conda:
+        ENV
+    shell:
+        "python -m ergimit stats-review {input.metrics} --validated {input.validated}"
+        " --margin {params.s[equivalence_margin]} --alpha {params.s[alpha]} --power {params.s[power]}"
+        " --confidence {params.s[bootstrap][confidence]} --resamples {params.s[bootstrap][resamples]}"
+        " --seed {params.s[bootstrap][seed]}"
+        " --out-equivalence {output.equivalence} --out-bootstrap {output.bootstrap}"
+        " --out-mixed {output.mixed} --out-power {output.power} > {log} 2>&1"
+
+
+rule stats_learning:
+    input:
+        study=STUDY["study"],
+        validated=f"{R}/validated/study.json",
+    output:
+        attempts=f"{R}/stats/attempts.csv",
+        learning=f"{R}/stats/learning.csv",
+    log:
+        f"{LOGS}/stats_learning.log",
+    conda:
+        ENV
+    shell:
+        "python -m ergimit stats-learning {input.study} --validated {input.validated}"
+        " --out-attempts {output.attempts} --out-learning {output.learning} > {log} 2>&1"

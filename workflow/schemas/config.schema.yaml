@@ -103,6 +103,26 @@ properties:
           q_per_horizon: {type: boolean}
           explore: {type: number, minimum: 0}
           track_soft_margin: {type: number, minimum: 0}
+  stats:
+    description: the statistics beside the paper's paired tests (docs/method.md §6)
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      alpha: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5, default: 0.05,
+              description: significance level of the family (TOST and the power table)}
+      equivalence_margin: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.2,
+                           description: "TOST margin of the comparable claims, +- this share of the demos' mean"}
+      bootstrap:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          resamples: {type: integer, minimum: 100, default: 9999}
+          confidence: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95}
+          seed: {type: integer, minimum: 0, default: 2021}
+      power: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.8,
+              description: target power of the sensitivity table}
   sweep:
     description: a parameter sweep (rule sweep); table null runs none
     type: object
