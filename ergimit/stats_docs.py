@@ -22,8 +22,9 @@ def table_docs() -> dict[str, tuple[str, str, dict[str, str]]]:
             "paired t with the 95 % CI of the mean difference and Cohen's d_z, Wilcoxon signed-rank with the "
             "matched-pairs rank-biserial r, Holm over the table's rows, and the Welch t that the paper's printed "
             "figures match.",
-            {**_PAIR,
+            {"comparison": _PAIR["comparison"], "outcome": _PAIR["outcome"],
              "better": "which direction is better for the outcome (higher or lower)",
+             "a": _PAIR["a"], "b": _PAIR["b"],
              "n_subjects": "subjects in the study", "n_excluded": "subjects without both values",
              "excluded": "who was excluded and why",
              "n_pairs": "subjects compared", "mean_a": "mean of a over the pairs", "mean_b": "mean of b",
@@ -55,9 +56,9 @@ def table_docs() -> dict[str, tuple[str, str, dict[str, str]]]:
             "(1 - 2 alpha) CI lies inside the margin. A non-significant paired t is not evidence of equivalence; "
             "this test is.",
             {**_PAIR, "n_pairs": "subjects compared", "mean_a": "mean of a", "mean_b": "mean of b",
-             "mean_diff": "mean of a - b", "margin_share": "the margin as a share of |mean_b| (config)",
-             "margin_low": "lower equivalence bound, -margin_share * |mean_b|",
-             "margin_high": "upper equivalence bound, +margin_share * |mean_b|",
+             "mean_diff": "mean of a - b", "margin_share": "the margin as a share of abs(mean_b) (config)",
+             "margin_low": "lower equivalence bound, -margin_share * abs(mean_b)",
+             "margin_high": "upper equivalence bound, +margin_share * abs(mean_b)",
              "ci90_low": "lower end of the (1 - 2 alpha) CI of mean_diff (90 % at alpha = 0.05)",
              "ci90_high": "upper end of that CI", "df": "degrees of freedom of both one-sided tests",
              "t_lower": "t of H0: mean_diff <= margin_low", "p_lower": "its one-sided p",
@@ -115,7 +116,7 @@ def table_docs() -> dict[str, tuple[str, str, dict[str, str]]]:
                         "in every set are in neither)", **_NOTE}),
         "power": (
             "Power and sensitivity",
-            "For a two-sided paired t (statsmodels TTestPower): the smallest |d_z| the study's number of "
+            "For a two-sided paired t (statsmodels TTestPower): the smallest abs(d_z) the study's number of "
             "subjects detects with the target power, at alpha / m (the strictest step of Holm over the m "
             "comparisons) and at alpha; and for each observed d_z, the subjects a study would need to detect it "
             "likewise. The design row is the study itself; an observed d_z is an estimate, so the subjects "
@@ -125,10 +126,10 @@ def table_docs() -> dict[str, tuple[str, str, dict[str, str]]]:
              "n_pairs": "subjects (design) or pairs compared", "cohen_dz": "the observed d_z (comparisons)",
              "alpha": "the family's level (config stats.alpha)", "m": "comparisons in the Holm family",
              "alpha_holm": "alpha / m", "power": "the target power (config stats.power)",
-             "min_dz_holm": "smallest |d_z| detected with n_pairs at alpha_holm",
-             "min_dz_unadjusted": "smallest |d_z| detected with n_pairs at alpha",
-             "n_needed_holm": "subjects needed to detect |cohen_dz| at alpha_holm",
-             "n_needed_unadjusted": "subjects needed to detect |cohen_dz| at alpha", **_NOTE}),
+             "min_dz_holm": "smallest abs(d_z) detected with n_pairs at alpha_holm",
+             "min_dz_unadjusted": "smallest abs(d_z) detected with n_pairs at alpha",
+             "n_needed_holm": "subjects needed to detect abs(cohen_dz) at alpha_holm",
+             "n_needed_unadjusted": "subjects needed to detect abs(cohen_dz) at alpha", **_NOTE}),
         "attempts": (
             "Every attempt of the study",
             "The input of the learning analysis: one row per attempt with its success time in the study's "

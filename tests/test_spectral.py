@@ -6,7 +6,8 @@ import pytest
 from ergimit.spectral import Basis, ergodic_metric
 
 
-def test_h_k_oracle_values_from_method_md():
+def test_h_k_oracle_values():
+    """h_k in closed form (docs/method.md §1) against values worked out by hand."""
     assert Basis((0,), (2 * np.pi,), 1).h_k[1] == pytest.approx(1.77245, abs=1e-5)
     b = Basis((0, 0), (2 * np.pi, 10), 3)
     ks = [tuple(k) for k in b.k]

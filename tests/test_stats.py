@@ -412,6 +412,6 @@ def test_table_docs_cover_every_column_and_docs_method_lists_them():
     for name, (title, caption, columns) in docs.items():
         assert list(columns) == list(expected[name]), name
         assert title and len(caption) > 80 and all(columns.values())
-        section = method.split(f"`{name}.csv`", 1)[1].split("\n#", 1)[0]
+        section = method.split(f"\n### `{name}.csv`", 1)[1].split("\n#", 1)[0]
         for column in columns:
             assert f"`{column}`" in section, (name, column)

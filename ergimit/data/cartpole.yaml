@@ -1,5 +1,5 @@
 # The study's cart-pendulum (haptic rig of the RSS 2018 / IJRR 2020 studies; parameters from the
-# lab's public ROS simulator fitzsi28/trep_omni_cart, summarised in ../shared/reference/method.md §4).
+# lab's public ROS simulator fitzsi28/trep_omni_cart; the model is in docs/method.md §4).
 system: cartpole
 mass: 0.1               # kg, pendulum mass
 length: 2.0             # m, pendulum length

@@ -26,7 +26,7 @@ EQUIVALENCE_COLUMNS = ("comparison", "outcome", "a", "b", "n_pairs", "mean_a", "
                        "t_lower", "p_lower", "t_upper", "p_upper", "p_tost", "alpha", "equivalent", "note")
 BOOTSTRAP_COLUMNS = ("comparison", "outcome", "a", "b", "n_pairs", "mean_diff", "ci_low", "ci_high", "se",
                      "confidence", "method", "resamples", "seed", "note")
-MIXED_COLUMNS = ("comparison", "outcome", "term", "a", "b", "n_subjects", "n_obs", "n_collapsed", "collapsed",
+MIXED_COLUMNS = ("comparison", "outcome", "a", "b", "term", "n_subjects", "n_obs", "n_collapsed", "collapsed",
                  "estimate", "se", "z", "p", "p_holm", "ci_low", "ci_high", "subject_var", "residual_var",
                  "converged", "note")
 
