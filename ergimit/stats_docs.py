@@ -78,19 +78,25 @@ def table_docs() -> dict[str, tuple[str, str, dict[str, str]]]:
         "mixed_model": (
             "Linear mixed model on seeds and attempts",
             "A robustness check of the paired t on per-subject means: every demonstration attempt and every "
-            "reconstruction seed is a row, y = outcome ~ group with a random intercept per subject (statsmodels "
-            "mixedlm, REML). Rows of one subject and source with the same success time and ergodic metric are "
+            "reconstruction seed is a row, y = outcome ~ group with a random intercept per subject, and again "
+            "with a random intercept and a random group effect (slope) per subject (statsmodels mixedlm, REML). "
+            "The intercept-only model puts the between-subject spread of the effect into the residual and so "
+            "understates the standard error when seeds vary less than subjects; the model with the slope is "
+            "the one comparable with the paired t. Rows of one subject and source with the same success time and ergodic metric are "
             "identical copies (e.g. seeds that gave the same run): they are collapsed to one row and counted in "
             "n_collapsed, never counted as replicates.",
             {**_PAIR, "term": "the fixed effect reported, a - b",
+             "random_effects": "per subject: intercept, or intercept + slope (a random a - b effect)",
              "n_subjects": "subjects in the model (those with both groups)",
              "n_obs": "rows in the model after collapsing copies",
              "n_collapsed": "rows dropped as identical copies",
              "collapsed": "which subject and source had copies, and how many",
              "estimate": "the model's a - b (outcome units)", "se": "its standard error",
-             "z": "estimate / se", "p": "two-sided Wald p", "p_holm": "p adjusted by Holm over the table's rows",
+             "z": "estimate / se", "p": "two-sided Wald p",
+             "p_holm": "p adjusted by Holm over the rows of the same random_effects",
              "ci_low": "lower end of the 95 % Wald CI", "ci_high": "upper end",
              "subject_var": "variance of the subjects' random intercepts",
+             "slope_var": "variance of the subjects' random a - b effects (empty for the intercept model)",
              "residual_var": "residual variance (between seeds or attempts of one subject and group)",
              "converged": "yes if the optimiser converged", **_NOTE}),
         "learning": (

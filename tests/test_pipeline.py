@@ -25,7 +25,8 @@ from small_pipeline import ROOT, SMALL, small_args, small_run, snakemake
 
 CONFIG = yaml.safe_load(SMALL.read_text())
 SEEDS = CONFIG["reconstruction"]["seeds"]
-TABLES = ("metrics.csv", "stats/comparisons.csv", "stats/subjects.csv", "summary.md")
+TABLES = ("metrics.csv", "stats/comparisons.csv", "stats/subjects.csv", "stats/equivalence.csv", "stats/bootstrap.csv",
+          "stats/mixed_model.csv", "stats/power.csv", "stats/attempts.csv", "stats/learning.csv", "summary.md")
 
 
 @pytest.fixture(scope="module")

@@ -199,7 +199,8 @@ def long_metrics(rng, subjects, copies=()):
     for i, s in enumerate(subjects):
         u = rng.normal(0, 2)
         for k in range(3):
-            rows.append((s, "demo_pos", f"s3a{k + 1}", 5 + u + rng.normal(0, 1), 0.004 + 1e-4 * u + rng.normal(0, 2e-4)))
+            rows.append((s, "demo_pos", f"s3a{k + 1}", 5 + u + rng.normal(0, 1),
+                         0.004 + 1e-4 * u + rng.normal(0, 2e-4)))
         for source, base in (("posonly", 6.0), ("negonly", 1.0), ("posneg", 12.0)):
             run = (base + u + rng.normal(0, 1), 0.003 + 1e-4 * u + rng.normal(0, 2e-4))
             for seed in range(3):
@@ -217,19 +218,45 @@ def test_mixed_model_on_balanced_data_estimates_the_paired_mean_difference():
     subjects = [f"S{i:02d}" for i in range(1, 16)]
     m = long_metrics(np.random.default_rng(8), subjects)
     table = mixed_model(m, subjects)
-    assert list(table.columns) == list(MIXED_COLUMNS) and len(table) == 2 * len(COMPARISONS)
+    assert list(table.columns) == list(MIXED_COLUMNS) and len(table) == 4 * len(COMPARISONS)
     values = subject_values(m, subjects)
     paired = compare(values, subjects).set_index(["comparison", "outcome"])
-    rows = table.set_index(["comparison", "outcome"])
-    for key in paired.index:     # balanced: the GLS estimate is the difference of the group means
-        assert rows.loc[key, "estimate"] == pytest.approx(paired.loc[key, "mean_diff"], rel=1e-6, abs=1e-12)
+    rows = table.set_index(["comparison", "outcome", "random_effects"])
+    for c, o in paired.index:     # balanced: the GLS estimate is the difference of the group means
+        for random_effects in ("intercept", "intercept + slope"):
+            assert rows.loc[(c, o, random_effects), "estimate"] == pytest.approx(paired.loc[(c, o), "mean_diff"],
+                                                                                 rel=1e-5, abs=1e-12)
     assert (table["n_collapsed"] == 0).all() and (table["n_obs"] == 90).all()
     # the Wald test against statsmodels fitted directly
     d = m[m.source.isin(["posneg", "demo_pos"])].assign(x=lambda f: (f.source == "posneg").astype(float))
     ref = smf.mixedlm("success_time_s ~ x", d, groups=d["subject"]).fit(reml=True)
-    row = rows.loc[("posneg_vs_demos", "success_time_s")]
+    row = rows.loc[("posneg_vs_demos", "success_time_s", "intercept")]
     assert row["se"] == pytest.approx(ref.bse["x"], rel=1e-3) and row["p"] == pytest.approx(ref.pvalues["x"], rel=1e-2)
-    assert row["subject_var"] == pytest.approx(float(ref.cov_re.iloc[0, 0]), rel=1e-3)
+    assert row["subject_var"] == pytest.approx(float(ref.cov_re.iloc[0, 0]), rel=1e-3) and np.isnan(row["slope_var"])
+    family = table[table.random_effects == "intercept"]
+    assert family["p_holm"].to_numpy() == pytest.approx(multipletests(family["p"], method="holm")[1])
+
+
+def test_mixed_model_with_a_random_slope_has_the_paired_t_standard_error():
+    """Balanced, with the effect varying between subjects: the random-slope model's SE is that of the paired
+    t on subject means (REML = ANOVA estimates), the intercept-only model's is smaller (it ignores that spread)."""
+    from ergimit.stats.robustness import mixed_model
+
+    rng = np.random.default_rng(14)
+    subjects = [f"S{i:02d}" for i in range(1, 21)]
+    rows = []
+    for s in subjects:
+        u, v = rng.normal(0, 2), rng.normal(0, 1.5)      # subject level, subject's own effect
+        rows += [(s, "demo_pos", f"s3a{k}", 5 + u + rng.normal(0, 0.3), 0.004) for k in range(3)]
+        rows += [(s, "posonly", str(k), 6 + u + v + rng.normal(0, 0.3), 0.003) for k in range(3)]
+    m = pd.DataFrame(rows, columns=["subject", "source", "item", "success_time_s", "ergodic_metric"])
+    table = mixed_model(m, subjects).set_index(["comparison", "outcome", "random_effects"])
+    values = subject_values(m, subjects).query("outcome == 'success_time_s'")
+    d = (values["posonly"] - values["demos"]).to_numpy()
+    paired_se = d.std(ddof=1) / np.sqrt(d.size)
+    slope = table.loc[("posonly_vs_demos", "success_time_s", "intercept + slope")]
+    assert slope["se"] == pytest.approx(paired_se, rel=1e-3) and slope["slope_var"] > 1.0
+    assert table.loc[("posonly_vs_demos", "success_time_s", "intercept"), "se"] < 0.8 * paired_se
 
 
 def test_mixed_model_counts_identical_seeds_once():
@@ -239,16 +266,16 @@ def test_mixed_model_counts_identical_seeds_once():
     m = long_metrics(np.random.default_rng(9), subjects, copies={"S02", "S05"})
     kept, dropped = collapse_copies(m)
     assert dropped == {("S02", "posonly"): 2, ("S05", "posonly"): 2} and len(kept) == len(m) - 4
-    rows = mixed_model(m, subjects).set_index(["comparison", "outcome"])
-    row = rows.loc[("posonly_vs_demos", "success_time_s")]
+    rows = mixed_model(m, subjects).set_index(["comparison", "outcome", "random_effects"])
+    row = rows.loc[("posonly_vs_demos", "success_time_s", "intercept")]
     assert row["n_obs"] == 12 * 6 - 4 and row["n_collapsed"] == 4
     assert row["collapsed"] == ("S02 posonly: 2 identical copies counted once; "
                                 "S05 posonly: 2 identical copies counted once")
-    assert rows.loc[("posneg_vs_demos", "success_time_s"), "n_collapsed"] == 0
+    assert rows.loc[("posneg_vs_demos", "success_time_s", "intercept"), "n_collapsed"] == 0
     # the same fit as on the data with the copies removed by hand
     by_hand = m.drop(m[(m.subject.isin(["S02", "S05"])) & (m.source == "posonly") & (m["item"] != "0")].index)
-    ref = mixed_model(by_hand, subjects).set_index(["comparison", "outcome"])
-    assert row["estimate"] == pytest.approx(ref.loc[("posonly_vs_demos", "success_time_s"), "estimate"])
+    ref = mixed_model(by_hand, subjects).set_index(["comparison", "outcome", "random_effects"])
+    assert row["estimate"] == pytest.approx(ref.loc[("posonly_vs_demos", "success_time_s", "intercept"), "estimate"])
 
 
 def attempts_frame(rng, subjects, rates=(0.3, 0.5, 0.7)):
@@ -366,7 +393,7 @@ def test_stats_review_writes_four_deterministic_tables_and_refuses_a_bad_margin(
     for n in names:
         assert (first / f"{n}.csv").read_bytes() == (second / f"{n}.csv").read_bytes()
     mixed = pd.read_csv(first / "mixed_model.csv")
-    assert mixed.loc[mixed.comparison == "posonly_vs_demos", "n_collapsed"].eq(2).all()
+    assert mixed.loc[mixed.comparison == "posonly_vs_demos", "n_collapsed"].eq(2).all() and len(mixed) == 16
     bad = tmp_path / "bad"
     bad.mkdir()
     r = review(bad, "--margin", "1.5")

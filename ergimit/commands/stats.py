@@ -1,7 +1,8 @@
 """`python -m ergimit stats metrics.csv --validated validated.json --out-comparisons C.csv --out-subjects V.csv`.
 
-The study's paired comparisons (ergimit/stats/paired.py, docs/method.md §6.1) over the validated study's subjects; subjects missing a
-value are counted as excluded, never dropped silently. Also writes the per-subject values compared.
+The study's paired comparisons (ergimit/stats/paired.py, docs/method.md §6.1) over the validated study's
+subjects; subjects missing a value are counted as excluded, never dropped silently. Also writes the
+per-subject values compared.
 """
 
 from __future__ import annotations

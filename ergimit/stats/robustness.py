@@ -26,9 +26,10 @@ EQUIVALENCE_COLUMNS = ("comparison", "outcome", "a", "b", "n_pairs", "mean_a", "
                        "t_lower", "p_lower", "t_upper", "p_upper", "p_tost", "alpha", "equivalent", "note")
 BOOTSTRAP_COLUMNS = ("comparison", "outcome", "a", "b", "n_pairs", "mean_diff", "ci_low", "ci_high", "se",
                      "confidence", "method", "resamples", "seed", "note")
-MIXED_COLUMNS = ("comparison", "outcome", "a", "b", "term", "n_subjects", "n_obs", "n_collapsed", "collapsed",
-                 "estimate", "se", "z", "p", "p_holm", "ci_low", "ci_high", "subject_var", "residual_var",
-                 "converged", "note")
+MIXED_COLUMNS = ("comparison", "outcome", "a", "b", "term", "random_effects", "n_subjects", "n_obs", "n_collapsed",
+                 "collapsed", "estimate", "se", "z", "p", "p_holm", "ci_low", "ci_high", "subject_var", "slope_var",
+                 "residual_var", "converged", "note")
+RANDOM_EFFECTS = {"intercept": "~1", "intercept + slope": "~x"}   # per subject
 
 
 def pairs(values: pd.DataFrame, subjects: list[str], outcome: str, a: str, b: str):
@@ -128,12 +129,14 @@ def collapse_copies(rows: pd.DataFrame) -> tuple[pd.DataFrame, dict[tuple[str, s
     return rows[~dup], {k: int(v) for k, v in dropped.items()}
 
 
-def mixed_fit(frame: pd.DataFrame) -> dict:
-    """`y ~ x` with a random intercept per subject (REML, statsmodels mixedlm): the effect of x. y is fitted
-    in units of its standard deviation (the metric's 1e-3 scale stalls the optimiser) and scaled back."""
+def mixed_fit(frame: pd.DataFrame, random_effects: str = "intercept") -> dict:
+    """`y ~ x` with a random intercept (and with "intercept + slope" a random x effect) per subject (REML,
+    statsmodels mixedlm): the effect of x. y is fitted in units of its standard deviation (the metric's
+    1e-3 scale stalls the optimiser) and scaled back."""
     import statsmodels.formula.api as smf
 
-    out = dict.fromkeys(("estimate", "se", "z", "p", "ci_low", "ci_high", "subject_var", "residual_var"), np.nan)
+    out = dict.fromkeys(("estimate", "se", "z", "p", "ci_low", "ci_high", "subject_var", "slope_var",
+                         "residual_var"), np.nan)
     out.update(converged="", note="")
     if frame["subject"].nunique() < 2 or frame["x"].nunique() < 2:
         out["note"] = "fewer than 2 subjects or only one group: no model"
@@ -146,7 +149,8 @@ def mixed_fit(frame: pd.DataFrame) -> dict:
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            res = smf.mixedlm("y ~ x", frame, groups=frame["subject"]).fit(reml=True)
+            res = smf.mixedlm("y ~ x", frame, groups=frame["subject"],
+                              re_formula=RANDOM_EFFECTS[random_effects]).fit(reml=True)
         except (np.linalg.LinAlgError, ValueError) as exc:
             out["note"] = f"the model could not be fitted ({exc})"
             return out
@@ -154,13 +158,15 @@ def mixed_fit(frame: pd.DataFrame) -> dict:
     out.update(estimate=scale * float(res.params["x"]), se=scale * float(res.bse["x"]), z=float(res.tvalues["x"]),
                p=float(res.pvalues["x"]), ci_low=scale * float(ci[0]), ci_high=scale * float(ci[1]),
                subject_var=scale**2 * float(res.cov_re.iloc[0, 0]), residual_var=scale**2 * float(res.scale),
+               slope_var=scale**2 * float(res.cov_re.iloc[1, 1]) if res.cov_re.shape[0] > 1 else np.nan,
                converged="yes" if res.converged else "no")
     out["note"] = "; ".join(sorted({str(w.message).split("\n")[0].rstrip(".") for w in caught}))
     return out
 
 
 def mixed_model(metrics: pd.DataFrame, subjects: list[str]) -> pd.DataFrame:
-    """The mixed-model table (MIXED_COLUMNS), one row per comparison and outcome, Holm over its rows.
+    """The mixed-model table (MIXED_COLUMNS): per comparison and outcome, the model with a random intercept
+    per subject and the one with a random intercept and slope; Holm over the rows of each.
 
     Rows: every demo attempt (source demo_pos) and every reconstruction seed of the subjects that have
     both groups; x = 1 for a, 0 for b; the estimate is the model's a - b."""
@@ -177,9 +183,14 @@ def mixed_model(metrics: pd.DataFrame, subjects: list[str]) -> pd.DataFrame:
         for outcome in OUTCOMES:
             frame = pd.DataFrame({"subject": data["subject"].to_numpy(), "y": data[outcome].to_numpy(float),
                                   "x": data["source"].map(sources).to_numpy(float)})
-            rows.append({"comparison": name, "outcome": outcome, "term": f"{a} - {b}", "a": a, "b": b,
-                         "n_subjects": int(frame["subject"].nunique()), "n_obs": len(frame),
-                         "n_collapsed": sum(dropped.values()), "collapsed": collapsed, **mixed_fit(frame)})
+            for random_effects in RANDOM_EFFECTS:
+                rows.append({"comparison": name, "outcome": outcome, "term": f"{a} - {b}", "a": a, "b": b,
+                             "random_effects": random_effects, "n_subjects": int(frame["subject"].nunique()),
+                             "n_obs": len(frame), "n_collapsed": sum(dropped.values()), "collapsed": collapsed,
+                             **mixed_fit(frame, random_effects)})
     table = pd.DataFrame(rows)
-    table["p_holm"] = holm(table["p"].to_numpy(float))
+    table["p_holm"] = np.nan
+    for random_effects in RANDOM_EFFECTS:
+        family = table["random_effects"] == random_effects
+        table.loc[family, "p_holm"] = holm(table.loc[family, "p"].to_numpy(float))
     return table[list(MIXED_COLUMNS)]
