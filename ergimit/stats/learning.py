@@ -21,8 +21,8 @@ from .paired import holm, whole_numbers
 ATTEMPT_COLUMNS = ("subject", "set", "attempt", "label", "success_time_s", "duration_s")
 LEARNING_COLUMNS = ("term", "outcome", "model", "unit", "estimate", "se", "ci_low", "ci_high", "z", "p", "p_holm",
                     "n_obs", "n_subjects", "n_best", "n_worst", "note")
-MODELS = {"success": ("GEE logistic, exchangeable, subject clusters", "odds ratio"),
-          "success_time_s": ("GEE Gaussian, exchangeable, subject clusters", "s")}
+MODELS = {"success": ("GEE logistic (exchangeable; subject clusters)", "odds ratio"),
+          "success_time_s": ("GEE Gaussian (exchangeable; subject clusters)", "s")}
 
 
 def attempt_table(study, subjects: list[str]) -> pd.DataFrame:

@@ -54,7 +54,7 @@ def subjects_needed(dz: float, alpha: float, power: float) -> tuple[float, str]:
         warnings.simplefilter("ignore")
         n0 = float(np.squeeze(TTestPower().solve_power(effect_size=abs(dz), nobs=None, alpha=alpha, power=power)))
     if np.isfinite(n0) and n0 > N_MAX:
-        return np.nan, f"|d_z| = {abs(dz):.3g} needs more than {N_MAX} subjects"
+        return np.nan, f"a d_z of {abs(dz):.3g} needs more than {N_MAX} subjects"
     if np.isfinite(n0):
         n = int(max(2, np.ceil(n0 - 1e-9)))
         if _power(dz, n, alpha) >= power and (n == 2 or _power(dz, n - 1, alpha) < power):
@@ -62,7 +62,7 @@ def subjects_needed(dz: float, alpha: float, power: float) -> tuple[float, str]:
     for n in range(2, 51):
         if _power(dz, n, alpha) >= power:
             return float(n), ""
-    return np.nan, f"no solution for |d_z| = {abs(dz):.3g}"
+    return np.nan, f"no solution for a d_z of {abs(dz):.3g}"
 
 
 def power_table(comparisons: pd.DataFrame, n_subjects: int, alpha: float, power: float) -> pd.DataFrame:

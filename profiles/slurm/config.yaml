@@ -38,6 +38,8 @@ set-resources:
   reconstruct:     {runtime: 15, mem_mb: 1000, cpus_per_task: 1}
   evaluate:        {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
   stats:           {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+  stats_review:    {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}   # 6-11 s, 260 MB (24 subjects)
+  stats_learning:  {runtime: 10, mem_mb: 1000, cpus_per_task: 1}   # 18-37 s, 290 MB (reads every attempt)
   figures:         {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
   subject_figures: {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
   report:          {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
