@@ -1,4 +1,4 @@
-"""The study's statistics (method.md §5): paired comparisons of reconstructions with demonstrations.
+"""The paper's tests (docs/method.md §6.1): paired comparisons of reconstructions with demonstrations.
 
 Per subject and outcome, "demos" is the mean over the subject's selected positive demonstrations (the
 best attempts it was learned from) and a definition's value is the mean over its reconstruction seeds.
@@ -6,8 +6,8 @@ Each comparison a vs b pairs subjects that have both values and reports the pair
 mean difference a - b with its 95 % CI, Cohen's d_z = mean(d) / sd(d)), the Wilcoxon signed-rank test
 (zeros dropped) with the matched-pairs rank-biserial r = (R+ - R-) / (R+ + R-), the Holm-adjusted paired
 p over the whole table (the family), and the Welch t on the two unpaired samples, which is how the paper's
-printed figures read (method.md §5). Degenerate input (fewer than 2 pairs, zero variance) gives NaN and a
-note, never an exception. scipy and statsmodels do every distribution.
+printed figures read (docs/method.md §6.2). Degenerate input (fewer than 2 pairs, zero variance) gives NaN
+and a note, never an exception. scipy and statsmodels do every distribution.
 """
 
 from __future__ import annotations
@@ -114,6 +114,15 @@ def holm(p: np.ndarray) -> np.ndarray:
     if ok.any():
         out[ok] = multipletests(p[ok], method="holm")[1]
     return out
+
+
+def whole_numbers(frame: pd.DataFrame, columns) -> pd.DataFrame:
+    """`columns` as whole numbers (int) with NaN kept, so that format_table writes 3, not 3.0, and blank."""
+    frame = frame.copy()
+    for c in columns:
+        frame[c] = pd.Series([int(v) if np.isfinite(v) else np.nan for v in frame[c]], index=frame.index,
+                             dtype=object)
+    return frame
 
 
 def format_table(frame: pd.DataFrame) -> str:
