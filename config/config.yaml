@@ -42,7 +42,12 @@ sweep:                 # a parameter sweep (rule `sweep`, see config/sweep.yaml)
   seeds: [0]
 
 figures:
-  example_subject: S06   # Fig. 3's subject (the paper's Subject 6); else the first with all three definitions
+  example_subject_rule: nearest_demo_success   # Fig. 3's subject: whose demos' mean success time is nearest
+  example_demo_success_s: 5.6                   #   this (s; the paper's Subject 6), or "configured":
+  example_subject: S06                          #   this subject (if it has all three definitions)
+
+report:
+  gap_tolerance_s: 0.2   # stays in the success set separated by less than this (s) count as one stay
 
 arm:                   # the robot-arm tasks (paper §IV): scripted demos, definitions over (x, y), runs on the arm
   demo_seed: 0         # the scripted keyboard operator of the demonstrations (python -m ergimit arm-demos)

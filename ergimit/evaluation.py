@@ -47,3 +47,29 @@ def evaluate(traj: Trajectory, space: FeatureSpace | None = None) -> dict:
     return {"success_time_s": success_time(traj), "ergodic_metric": ergodic_metric_of(traj, truth),
             "first_success_s": first_success(traj), "duration_s": traj.duration,
             "max_abs_x_m": float(np.max(np.abs(traj.column("x"))))}
+
+
+def success_intervals(traj: Trajectory, theta_max: float = SUCCESS_THETA, theta_dot_max: float = SUCCESS_THETA_DOT,
+                      gap: float = 0.0) -> list[tuple[float, float]]:
+    """Stretches [t_start, t_end) inside the success set (sample i holds until t[i+1]); stretches separated by
+    less than `gap` seconds outside are merged into one stay."""
+    inside = inside_success(traj.column("theta"), traj.column("theta_dot"), theta_max, theta_dot_max)[:-1]
+    edges = np.flatnonzero(np.diff(np.r_[0, inside.astype(int), 0]))
+    stays: list[tuple[float, float]] = []
+    for a, b in zip(edges[::2], edges[1::2]):
+        start, end = float(traj.t[a]), float(traj.t[b])
+        if stays and start - stays[-1][1] < gap:
+            stays[-1] = (stays[-1][0], end)
+        else:
+            stays.append((start, end))
+    return stays
+
+
+def stays(traj: Trajectory, theta_max: float = SUCCESS_THETA, theta_dot_max: float = SUCCESS_THETA_DOT,
+          gap: float = 0.0) -> dict:
+    """First entry into the success set (s from the start, NaN if never), the longest stay with gaps shorter than
+    `gap` merged, and the time inside (unmerged, the success time) of a trajectory."""
+    intervals = success_intervals(traj, theta_max, theta_dot_max, gap)
+    return {"first_entry_s": intervals[0][0] - float(traj.t[0]) if intervals else float("nan"),
+            "longest_stay_s": max((b - a for a, b in intervals), default=0.0),
+            "time_inside_s": success_time(traj, theta_max, theta_dot_max)}

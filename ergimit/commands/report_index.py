@@ -1,5 +1,5 @@
-"""`python -m ergimit report-index --pages P.html... --selection SEL.csv... --values V.csv --comparisons C.csv
---figures FIG4.png FIG2.png FIG3.png --summary summary.md --out index.html`: the study's front page."""
+"""`python -m ergimit report-index --pages P.html... --selection SEL.csv... --values V.csv --figures fig4.png ...
+--summary summary.md --out index.html`: the study's front page."""
 
 from __future__ import annotations
 
@@ -8,20 +8,43 @@ def add_arguments(p) -> None:
     p.add_argument("--pages", nargs="+", required=True, metavar="PAGE.html", help="the subject pages it links")
     p.add_argument("--selection", nargs="+", required=True, metavar="selection.csv", help="each subject's selection")
     p.add_argument("--values", required=True, metavar="subjects.csv")
-    p.add_argument("--comparisons", required=True, metavar="comparisons.csv")
-    p.add_argument("--figures", nargs=3, required=True, metavar=("FIG4.png", "FIG2.png", "FIG3.png"))
+    p.add_argument("--figures", nargs="+", required=True, metavar="FIG.png",
+                   help="the study's figures, named fig2.png ... fig6.png (those present)")
+    p.add_argument("--example", default=None, metavar="fig3.json", help="Fig. 3's subject and why")
+    p.add_argument("--stats", nargs="*", default=[], metavar="TABLE.csv", help="statistics tables to show")
     p.add_argument("--summary", required=True, metavar="summary.md")
+    p.add_argument("--study", required=True, metavar="STUDY", help="the study folder (its name heads the page)")
+    p.add_argument("--calibration", default=None, metavar="DIR",
+                   help="the calibration folder of a simulated study (its participants are then named simulated)")
     p.add_argument("--title", default="Ergodic imitation: the cart-pole study")
     p.add_argument("--out", required=True, metavar="index.html")
 
 
+def participants(folder) -> tuple[str, dict | None]:
+    """("simulated", calibration.json) with a calibration folder, else ("recorded", None)."""
+    import json
+    from pathlib import Path
+
+    from ..errors import InputError
+
+    if not folder:
+        return "recorded", None
+    path = Path(folder) / "calibration.json"
+    try:
+        return "simulated", json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise InputError(f"{path}: cannot read the calibration report ({exc}).") from None
+
+
 def run(args) -> int:
+    import json
     from pathlib import Path
 
     import pandas as pd
 
     from ..errors import InputError
-    from ..reports.html import index_page
+    from ..reports.html import banner, index_page
+    from ..study.format import read_study
     from ..study.select import read_selection
     from ..trajectories import atomic_write_text
 
@@ -30,9 +53,13 @@ def run(args) -> int:
     missing = [s.subject for s in selections if s.subject not in linked]
     if missing:
         raise InputError(f"--pages: no page for subject {', '.join(missing)}; the index links one page a subject.")
+    figures = {Path(p).stem: p for p in args.figures}
     values = pd.read_csv(args.values, keep_default_na=False, na_values=[""])
-    comparisons = pd.read_csv(args.comparisons, keep_default_na=False, na_values=[""])
-    text = index_page(args.title, selections, values, comparisons, args.figures, Path(args.summary).read_text())
+    kind, calibration = participants(args.calibration)
+    example = json.loads(Path(args.example).read_text()) if args.example else None
+    header = banner(read_study(args.study).name, kind, calibration, link=False)
+    text = index_page(args.title, selections, values, figures, Path(args.summary).read_text(), args.stats, header,
+                      example, (calibration, Path(args.calibration)) if calibration else None)
     atomic_write_text(args.out, text)
     print(f"wrote {args.out}")
     return 0

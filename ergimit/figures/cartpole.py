@@ -16,7 +16,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..definitions import TaskDefinition
-from ..evaluation import SUCCESS_THETA, SUCCESS_THETA_DOT, inside_success
+from ..evaluation import SUCCESS_THETA, SUCCESS_THETA_DOT
+from ..evaluation import success_intervals as evaluation_intervals
 from ..trajectories import Trajectory, wrap_angle
 from .style import COLORS, use_style
 
@@ -26,18 +27,33 @@ OUTCOME_LABELS = {"success_time_s": "success time (s), higher is better",
                   "ergodic_metric": "ergodic metric vs the true task, lower is better"}
 
 
-def success_intervals(traj: Trajectory, success=SUCCESS) -> list[tuple[float, float]]:
+def success_intervals(traj: Trajectory, success=SUCCESS, gap: float = 0.0) -> list[tuple[float, float]]:
     """Contiguous [t_start, t_end) stretches inside the success set (sample i holds until t[i+1])."""
-    inside = inside_success(traj.column("theta"), traj.column("theta_dot"), *success)[:-1]
-    edges = np.flatnonzero(np.diff(np.r_[0, inside.astype(int), 0]))
-    return [(float(traj.t[a]), float(traj.t[b])) for a, b in zip(edges[::2], edges[1::2])]
+    return evaluation_intervals(traj, *success, gap=gap)
+
+
+DENSITY_LABEL = r"density $\sum_k \phi_k F_k$ (s/rad$^2$)"
+_RASTERS: dict = {}
+
+
+def density_raster(definition: TaskDefinition, points: int = 120):
+    """The definition's density on a points x points grid of its box, evaluated once per definition object."""
+    key = (id(definition), points)
+    if key not in _RASTERS or _RASTERS[key][0] is not definition:
+        _RASTERS[key] = (definition, definition.density_grid(points))
+    return _RASTERS[key][1]
+
+
+def colorbar(fig, image, ax, **kwargs):
+    """A colour bar of a density heat map, labelled with its unit (per rad of theta and rad/s of theta_dot)."""
+    return fig.colorbar(image, ax=ax, label=DENSITY_LABEL, format="%.2g", ticks=_ticks(image), **kwargs)
 
 
 def draw_definition(ax, definition: TaskDefinition, points: int = 120):
     """Heat map of the definition's density over its 2-D box; returns the image (for a colour bar)."""
     from matplotlib.colors import CenteredNorm
 
-    axes, values = definition.density_grid(points)
+    axes, values = density_raster(definition, points)
     lo, hi = definition.space.lo, definition.space.hi
     image = ax.imshow(values.T, origin="lower", extent=(lo[0], hi[0], lo[1], hi[1]), aspect="auto",
                       norm=CenteredNorm(0.0, float(np.max(np.abs(values))) or 1.0))
@@ -75,6 +91,18 @@ def draw_theta(ax, traj: Trajectory, color="black", success=SUCCESS) -> None:
     ax.set_xlim(traj.t[0], traj.t[-1])
 
 
+def draw_theta_dot(ax, traj: Trajectory, color="black", success=SUCCESS, limit: float | None = None) -> None:
+    """theta_dot(t) with the success intervals shaded and the success band's edges dotted."""
+    shade_success(ax, traj, success)
+    ax.plot(traj.t, traj.column("theta_dot"), color=color, linewidth=0.8)
+    for edge in (-success[1], success[1]):
+        ax.axhline(edge, color="0.5", linewidth=0.5, linestyle=":")
+    if limit is not None:
+        ax.set_ylim(-limit, limit)
+    ax.set_ylabel(r"$\dot\theta$ (rad/s)")
+    ax.set_xlim(traj.t[0], traj.t[-1])
+
+
 def _success_line(traj: Trajectory, success=SUCCESS) -> str:
     total = sum(b - a for a, b in success_intervals(traj, success))
     return f"inside the success set {total:.1f} s"
@@ -88,7 +116,7 @@ def expert_figure(definition: TaskDefinition, traj: Trajectory, success=SUCCESS,
     ax = fig.add_subplot(grid[:, 0])
     image = draw_definition(ax, definition)
     draw_overlay(ax, traj, definition)
-    fig.colorbar(image, ax=ax, label="density", shrink=0.85, format="%.2g", ticks=_ticks(image))
+    colorbar(fig, image, ax, shrink=0.85)
     ax.set_title("task definition from 3 expert demos\nwith its reconstruction (dots)")
     rows = [fig.add_subplot(grid[i, 1]) for i in range(3)]
     draw_theta(rows[0], traj, success=success)
@@ -106,43 +134,50 @@ def expert_figure(definition: TaskDefinition, traj: Trajectory, success=SUCCESS,
     return fig
 
 
-def definitions_figure(subject: str, panels: dict, success=SUCCESS):
+def definitions_figure(subject: str, panels: dict, success=SUCCESS, annotation: str = ""):
     """Fig. 3 / per subject: panels = {name: (definition | None, reconstruction | None, note)}.
 
-    Each column shows a definition's heat map with its reconstruction, and theta(t) below; a definition
-    that was skipped shows its note instead.
+    Each column shows a definition's heat map with its reconstruction, and theta(t) and theta_dot(t) below;
+    a definition that was skipped shows its note instead. `annotation` (why this subject) goes under the title.
     """
     plt = use_style()
     n = len(panels)
-    fig, axes = plt.subplots(2, n, figsize=(3.8 * n, 5.2), height_ratios=(1.6, 1.0), squeeze=False)
+    fig, axes = plt.subplots(3, n, figsize=(3.9 * n, 6.6), height_ratios=(1.6, 0.8, 0.8), squeeze=False)
     for col, (name, (definition, traj, note)) in enumerate(panels.items()):
-        top, bottom = axes[0, col], axes[1, col]
+        top, middle, bottom = axes[:, col]
         if definition is None:
-            for ax in (top, bottom):
+            for ax in (top, middle, bottom):
                 ax.set_axis_off()
             top.set_title(LABELS.get(name, name), color=COLORS.get(name, "black"))
             top.text(0.5, 0.5, f"skipped:\n{_wrap(note)}", ha="center", va="center", transform=top.transAxes)
             continue
         image = draw_definition(top, definition)
         top.set_title(LABELS.get(name, name), color=COLORS.get(name, "black"), fontweight="bold")
-        fig.colorbar(image, ax=top, shrink=0.8, format="%.2g", ticks=_ticks(image))
+        colorbar(fig, image, top, shrink=0.8)
         if traj is None:
+            middle.set_axis_off()
             bottom.set_axis_off()
             continue
         draw_overlay(top, traj, definition)
-        draw_theta(bottom, traj, color=COLORS.get(name, "black"), success=success)
-        bottom.set_title(f"{_success_line(traj, success)}" + (f" ({note})" if note else ""), fontsize=8)
+        draw_theta(middle, traj, color=COLORS.get(name, "black"), success=success)
+        middle.tick_params(labelbottom=False)
+        middle.set_title(f"{_success_line(traj, success)}" + (f" ({note})" if note else ""), fontsize=8)
+        draw_theta_dot(bottom, traj, color=COLORS.get(name, "black"), success=success,
+                       limit=float(definition.space.hi[1]))
         bottom.set_xlabel("t (s)")
-    fig.suptitle(f"{subject}: task definitions and their reconstructions" if n > 1 else
-                 f"{subject}: task definition and its reconstruction")
+    title = (f"{subject}: task definitions and their reconstructions" if n > 1 else
+             f"{subject}: task definition and its reconstruction")
+    if annotation:
+        title += "\n" + _wrap(annotation, width=int(48 * n))
+    fig.suptitle(title, fontsize=9 if annotation else None)
     return fig
 
 
 def demos_figure(subject: str, demos: list, success=SUCCESS, space=None):
-    """Per subject: demos = [(role, item, trajectory)]; phase plane (left) and theta(t) of each demo."""
+    """Per subject: demos = [(role, item, trajectory)]; phase plane (left), theta(t) and theta_dot(t) of each."""
     plt = use_style()
-    fig = plt.figure(figsize=(9.0, 1.0 + 0.75 * max(len(demos), 2)))
-    grid = fig.add_gridspec(max(len(demos), 1), 2, width_ratios=(1.0, 1.6))
+    fig = plt.figure(figsize=(11.0, 1.0 + 0.8 * max(len(demos), 2)))
+    grid = fig.add_gridspec(max(len(demos), 1), 3, width_ratios=(1.0, 1.3, 1.3))
     phase = fig.add_subplot(grid[:, 0])
     for role in ("positive", "negative"):
         for i, (r, item, traj) in enumerate(d for d in demos if d[0] == role):
@@ -161,17 +196,25 @@ def demos_figure(subject: str, demos: list, success=SUCCESS, space=None):
         phase.legend(loc="upper right", markerscale=8)
     else:
         phase.text(0.5, 0.5, "no demonstrations selected", ha="center", va="center", transform=phase.transAxes)
+    limit = float(space.hi[1]) if space is not None else None
     for i, (role, item, traj) in enumerate(demos):
-        ax = fig.add_subplot(grid[i, 1])
-        draw_theta(ax, traj, color=COLORS["demo_pos" if role == "positive" else "demo_neg"], success=success)
-        ax.set_ylabel("")
-        ax.set_yticks([-np.pi, 0, np.pi], ["", "0", ""])
-        ax.text(1.01, 0.5, f"{role[:3]} {item}\n{_success_line(traj, success).split()[-2]} s",
-                transform=ax.transAxes, fontsize=7, va="center")
+        color = COLORS["demo_pos" if role == "positive" else "demo_neg"]
+        ax, ax_dot = fig.add_subplot(grid[i, 1]), fig.add_subplot(grid[i, 2])
+        draw_theta(ax, traj, color=color, success=success)
+        draw_theta_dot(ax_dot, traj, color=color, success=success, limit=limit)
+        ax.set_ylabel(f"{role[:3]} {item}", fontsize=7)
+        ax_dot.set_ylabel("")
+        ax_dot.text(1.01, 0.5, f"{_success_line(traj, success).split()[-2]} s\ninside", transform=ax_dot.transAxes,
+                    fontsize=7, va="center")
+        if i == 0:
+            ax.set_title(r"$\theta$ (rad, $-\pi$ to $\pi$), success shaded", fontsize=8)
+            ax_dot.set_title(r"$\dot\theta$ (rad/s), success band dotted", fontsize=8)
         if i < len(demos) - 1:
             ax.tick_params(labelbottom=False)
+            ax_dot.tick_params(labelbottom=False)
         else:
-            ax.set_xlabel(r"t (s); $\theta$ from $-\pi$ to $\pi$, success shaded")
+            ax.set_xlabel("t (s)")
+            ax_dot.set_xlabel("t (s)")
     return fig
 
 
@@ -200,10 +243,15 @@ def comparison_figure(values, comparisons, groups=("demos", "posonly", "posneg")
                 m, se = col.mean(), stats.sem(col)
                 h = se * stats.t.ppf(0.975, col.size - 1)
                 ax.errorbar(j + 0.22, m, yerr=h, fmt="D", color="black", markersize=4, capsize=3, zorder=3)
-        if "expert" in v.columns and "expert" in v.index and np.isfinite(v.loc["expert", "expert"]):
-            e = v.loc["expert", "expert"]
-            ax.axhline(e, color=COLORS["expert"], linestyle="--", linewidth=1.0)
-            ax.text(-0.48, e, "expert", color=COLORS["expert"], va="bottom", ha="left", fontsize=7)
+        if "expert" in v.index:
+            for column, style, label in (("demos", ":", "expert demos"),
+                                         ("expert", "--", "expert definition's reconstruction")):
+                e = v.loc["expert", column] if column in v.columns else np.nan
+                if np.isfinite(e):
+                    ax.axhline(e, color=COLORS["expert"], linestyle=style, linewidth=1.0,
+                               label=f"{label} ({e:.3g})")
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(loc="lower left", fontsize=7, frameon=False)
         ax.set_xticks(x, [LABELS[g] for g in groups])
         for tick, g in zip(ax.get_xticklabels(), groups):
             tick.set_color(COLORS[g])

@@ -1,34 +1,45 @@
-"""HTML pages of the study: one a subject (its demos, definitions, reconstructions, numbers, notes) and an
-index. Pages are self-contained (figures embedded as PNG data), script-free and deterministic, so they
-open anywhere a results folder is copied to."""
+"""HTML pages of the study: one a subject (its demos, definitions, reconstructions and their numbers, notes)
+and an index (which study, whose participants, the summary, every figure, the statistics tables, the
+calibration, the subjects). Pages are self-contained (figures embedded as PNG data), script-free and
+deterministic, so they open anywhere a results folder is copied to; they read at laptop width (1280 px)
+without horizontal scrolling."""
 
 from __future__ import annotations
 
 import base64
 import html
+import importlib
+import re
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from ..stats import COMPARISONS
 from ..study.select import EXPERT, Selection
 
 STYLE = """
-body { font-family: "DejaVu Sans", Arial, sans-serif; margin: 1.5em auto; max-width: 1100px; color: #222;
-       padding: 0 1em; line-height: 1.4; }
-h1 { font-size: 1.6em; } h2 { font-size: 1.25em; margin-top: 1.6em; border-bottom: 1px solid #ccc; }
-table { border-collapse: collapse; margin: 0.6em 0; font-size: 0.9em; }
-th, td { border: 1px solid #ccc; padding: 0.25em 0.6em; text-align: right; }
+body { font-family: "DejaVu Sans", Arial, sans-serif; margin: 1.2em auto; max-width: 1180px; color: #222;
+       padding: 0 1em; line-height: 1.4; font-size: 15px; }
+h1 { font-size: 1.55em; margin-bottom: 0.3em; } h2 { font-size: 1.25em; margin-top: 1.6em; border-bottom: 1px solid #ccc; }
+h3 { font-size: 1.08em; margin-top: 1.2em; } h4 { font-size: 1em; }
+table { border-collapse: collapse; margin: 0.6em 0; font-size: 0.86em; max-width: 100%; }
+th, td { border: 1px solid #ccc; padding: 0.2em 0.45em; text-align: right; vertical-align: top;
+         overflow-wrap: break-word; }
 th { background: #f2f2f2; } td.text, th.text { text-align: left; }
+.md table td, .md table th { text-align: left; }
+table.wide { font-size: 0.78em; width: 100%; }
 img { max-width: 100%; height: auto; display: block; margin: 0.6em 0; border: 1px solid #eee; }
+figure { margin: 0.8em 0 1.4em 0; } figcaption { font-size: 0.9em; color: #444; max-width: 60em; }
+.banner { background: #eef4fb; border-left: 5px solid #2A6FBB; padding: 0.6em 1em; margin: 0.8em 0; }
+.banner.simulated { background: #fff4e5; border-left-color: #E07B00; }
 .note { background: #fff4d6; border-left: 4px solid #e0a800; padding: 0.5em 0.9em; margin: 0.6em 0; }
-.wide table { font-size: 0.8em; } .wide td { white-space: nowrap; } .wide td:last-child { white-space: normal; min-width: 16em; }
-.muted { color: #777; } pre { background: #f7f7f7; padding: 0.8em; overflow-x: auto; font-size: 0.85em; }
+nav { margin: 0.4em 0; } nav a { margin-right: 1.2em; }
+.muted { color: #777; } code { font-size: 0.92em; }
 """
 
 OUTCOMES = {"success_time_s": "success time (s)", "ergodic_metric": "ergodic metric"}
 DEFINITION_ORDER = ("posonly", "negonly", "posneg", "expert")
+GROUPS = ("demos", "posonly", "negonly", "posneg", "expert")
 
 
 def esc(value) -> str:
@@ -51,18 +62,55 @@ def image(path: str | Path, alt: str) -> str:
     return f'<img alt="{esc(alt)}" src="data:image/png;base64,{data}">'
 
 
-def table(header: list[str], rows: list[list[str]], text_columns: int = 1) -> str:
+def figure(path: str | Path, alt: str, caption: str, anchor: str = "") -> str:
+    """An embedded figure with its caption (caption: HTML)."""
+    ident = f' id="{esc(anchor)}"' if anchor else ""
+    return f"<figure{ident}>{image(path, alt)}<figcaption>{caption}</figcaption></figure>"
+
+
+def table(header: list[str], rows: list[list[str]], text_columns: int = 1, css: str = "") -> str:
     """A table of already formatted cells; the first `text_columns` are left-aligned."""
     def cells(tag, row):
         return "".join(f'<{tag}{" class=text" if i < text_columns else ""}>{c}</{tag}>' for i, c in enumerate(row))
     body = "".join(f"<tr>{cells('td', r)}</tr>" for r in rows)
-    return f"<table><thead><tr>{cells('th', header)}</tr></thead><tbody>{body}</tbody></table>"
+    cls = f' class="{css}"' if css else ""
+    return f"<table{cls}><thead><tr>{cells('th', header)}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def drop_empty_columns(header: list[str], rows: list[list[str]], keep: int = 1):
+    """Header and rows without the columns (after the first `keep`) whose every cell is empty or '–'."""
+    used = [i for i in range(len(header)) if i < keep or any(r[i] not in ("", "–") for r in rows)]
+    return [header[i] for i in used], [[r[i] for i in used] for r in rows]
 
 
 def page(title: str, body: str) -> str:
     return (f'<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n<title>{esc(title)}</title>\n'
             f'<meta name="viewport" content="width=device-width, initial-scale=1">\n<style>{STYLE}</style>\n'
             f"</head>\n<body>\n{body}\n</body>\n</html>\n")
+
+
+def markdown_html(text: str, shift: int = 1) -> str:
+    """Markdown (pipe tables, lists, emphasis) as HTML, headings moved `shift` levels down."""
+    import markdown
+
+    if shift:
+        text = re.sub(r"^(#{1,5}) ", lambda m: "#" * (len(m.group(1)) + shift) + " ", text, flags=re.MULTILINE)
+    body = markdown.markdown(text, extensions=["tables", "sane_lists"], output_format="html")
+    return f'<div class="md">{body}</div>'
+
+
+def banner(study: str, participants: str, calibration: dict | None, link: bool = True) -> str:
+    """Which study this is and whose participants it has (simulated: with the calibration's result)."""
+    if participants == "simulated":
+        met = sum(bool(t["met"]) for t in calibration["targets"]) if calibration else None
+        calib = (f" The model was calibrated against a real operator's recordings: {met} of "
+                 f"{len(calibration['targets'])} targets met"
+                 + (' (<a href="index.html#calibration">calibration</a>).' if link else ".")) if calibration else ""
+        return (f'<div class="banner simulated" id="banner"><b>Study {esc(study)}.</b> Its participants are '
+                f"<b>simulated</b>: ergimit's model of novice operators learning the cart-pole swing-up, not "
+                f"recordings of people.{calib}</div>")
+    return (f'<div class="banner" id="banner"><b>Study {esc(study)}.</b> Its participants are the study\'s '
+            f"<b>own recorded participants</b> (their recordings in the study folder).</div>")
 
 
 def notes_html(selection: Selection) -> str:
@@ -75,92 +123,205 @@ def notes_html(selection: Selection) -> str:
     return "\n".join(out)
 
 
-def subject_page(selection: Selection, metrics: pd.DataFrame, figures: list[str | Path]) -> str:
-    """One subject's page: notes, demonstrations, definitions and reconstructions with their numbers."""
+def _stay_cells(stays: dict | None) -> list[str]:
+    if stays is None:
+        return ["–", "–", "–"]
+    return [number(stays["first_entry_s"]), number(stays["longest_stay_s"]), number(stays["time_inside_s"])]
+
+
+def subject_page(selection: Selection, metrics: pd.DataFrame, figures: list[str | Path],
+                 demo_stays: dict | None = None, run_stays: dict | None = None, neighbours=(None, None),
+                 gap: float = 0.2, header: str = "") -> str:
+    """One subject's page: notes, demonstrations, definitions and reconstructions with their numbers.
+
+    demo_stays: {item: stays()} of the demos; run_stays: {definition: {seed: stays()}}; neighbours: the
+    previous and next subjects' names (or None); header: the study's banner."""
+    demo_stays, run_stays = demo_stays or {}, run_stays or {}
     s = selection.subject
     m = metrics[metrics["subject"] == s]
+    stay_header = ["first entry (s)", f"longest stay (s, gaps < {gap:g} s merged)", "time inside (s)"]
     demo_rows = []
     for role, source in (("positive", "demo_pos"), ("negative", "demo_neg")):
         for a in selection.demos(role):
             r = m[(m["source"] == source) & (m["item"] == a.item)]
-            demo_rows.append([esc(role), esc(a.item), esc(selection.rules[role]), str(a.set), str(a.attempt),
-                              number(a.success_time_s), number(r["ergodic_metric"].iloc[0]) if len(r) else "–"])
+            demo_rows.append([esc(role), esc(a.item), str(a.set), str(a.attempt), *_stay_cells(demo_stays.get(a.item)),
+                              number(r["ergodic_metric"].iloc[0]) if len(r) else "–"])
     demos_mean = m[m["source"] == "demo_pos"][list(OUTCOMES)].mean()
-    rec_rows = []
+    seed_rows, rec_rows = [], []
     for name in DEFINITION_ORDER:
         r = m[m["source"] == name]
         if not len(r):
             continue
-        seeds = ", ".join(f"{esc(i)}: {number(v)}" for i, v in zip(r["item"], r["success_time_s"]))
+        for item, metric in zip(r["item"], r["ergodic_metric"]):
+            seed = int(item) if str(item).isdigit() else item
+            seed_rows.append([esc(name), esc(item), *_stay_cells(run_stays.get(name, {}).get(seed)), number(metric)])
         mean = r[list(OUTCOMES)].mean()
-        rec_rows.append([esc(name), seeds, number(mean["success_time_s"]), number(mean["ergodic_metric"]),
+        rec_rows.append([esc(name), str(len(r)), number(mean["success_time_s"]), number(mean["ergodic_metric"]),
                          number(mean["success_time_s"] - demos_mean["success_time_s"]),
                          number(mean["ergodic_metric"] - demos_mean["ergodic_metric"])])
-    body = ['<p><a href="index.html">&larr; all subjects</a></p>', f"<h1>Subject {esc(s)}</h1>",
-            notes_html(selection), "<h2>Demonstrations</h2>",
-            "<p>The selected attempts (positives: the best of their set by success time; negatives: unsuccessful "
-            "attempts), each scored against the true task (the upright).</p>" if demo_rows else
-            '<p class="muted">No demonstrations were selected.</p>']
+    prev, nxt = neighbours
+    nav = ['<a href="index.html">&uarr; all subjects</a>',
+           f'<a href="{esc(prev)}.html" rel="prev">&larr; {esc(prev)}</a>' if prev else "",
+           f'<a href="{esc(nxt)}.html" rel="next">{esc(nxt)} &rarr;</a>' if nxt else ""]
+    body = [f"<nav>{''.join(nav)}</nav>", f"<h1>Subject {esc(s)}</h1>", header, notes_html(selection),
+            "<h2>Demonstrations</h2>"]
     if demo_rows:
-        body.append(table(["role", "attempt", "rule", "set", "no.", "success time (s)", "ergodic metric"],
-                          demo_rows, text_columns=3))
-    body.append(image(figures[0], f"{s}: selected demonstrations"))
+        body.append("<p>The selected attempts (" + "; ".join(f"{esc(role)}: {esc(rule)}" for role, rule in
+                                                          selection.rules.items()) + "), each scored against the "
+                    "true task (the upright): when it first entered the success set, its longest stay there, its "
+                    "time inside (the success time) and its ergodic metric (lower is better).</p>")
+        body.append(table(["role", "attempt", "set", "no.", *stay_header, "ergodic metric"], demo_rows,
+                          text_columns=2))
+    else:
+        body.append('<p class="muted">No demonstrations were selected.</p>')
+    body.append(figure(figures[0], f"{s}: selected demonstrations",
+                       "The selected demonstrations: positive (blue) and negative (red) in the (θ, θ̇) plane (left), "
+                       "and each one's θ(t) and θ̇(t) with its time in the success set shaded green."))
     body.append("<h2>Task definitions and reconstructions</h2>")
-    body.append(image(figures[1], f"{s}: task definitions and reconstructions"))
-    if rec_rows:
-        body.append("<p>Each definition is reconstructed by ergodic SAC from the hanging start once a seed; its "
-                    "value is the mean over seeds, compared with the mean of the subject's positive demos "
-                    "(difference: reconstruction minus demos; success time higher is better, ergodic metric lower "
-                    "is better).</p>")
-        body.append(table(["definition", "success time by seed (s)", "mean success time (s)", "mean ergodic metric",
-                           "success time vs demos (s)", "ergodic metric vs demos"], rec_rows, text_columns=2))
+    if seed_rows:
+        body.append("<p>Each definition is reconstructed by ergodic SAC from the hanging start once a seed.</p>")
+        body.append(table(["definition", "seed", *stay_header, "ergodic metric"], seed_rows, text_columns=2))
+        body.append("<p>Means over seeds, against the mean of the subject's positive demos (reconstruction minus "
+                    "demos; success time higher is better, ergodic metric lower is better).</p>")
+        body.append(table(["definition", "seeds", "mean success time (s)", "mean ergodic metric",
+                           "success time vs demos (s)", "ergodic metric vs demos"], rec_rows, text_columns=1))
     else:
         body.append('<p class="muted">No task definition could be learned, so nothing was reconstructed.</p>')
-    return page(f"{s}: ergimit study", "\n".join(body))
+    body.append(figure(figures[1], f"{s}: task definitions and reconstructions",
+                       "Each definition's density Σ φ<sub>k</sub> F<sub>k</sub> over (θ, θ̇) (colour bar in s/rad², "
+                       "centred at zero: a posneg definition is negative where the negatives went) with the first "
+                       "seed's reconstruction as dots (top), and that reconstruction's θ(t) and θ̇(t) with the success "
+                       "intervals shaded green."))
+    return page(f"{s}: ergimit study", "\n".join(b for b in body if b))
 
 
-def comparisons_html(comparisons: pd.DataFrame) -> str:
-    rows = []
-    for r in comparisons.itertuples(index=False):
-        ci = f" [{number(r.ci_low)}, {number(r.ci_high)}]" if np.isfinite(r.ci_low) else ""
-        t = f"{number(r.t)} ({number(r.df)})" if np.isfinite(r.t) else "–"
-        welch = f"{number(r.welch_t)} ({number(r.welch_df)})" if np.isfinite(r.welch_t) else "–"
-        rows.append([esc(r.comparison), esc(OUTCOMES.get(r.outcome, r.outcome)), esc(r.better),
-                     f"{r.n_pairs} ({r.n_excluded})", number(r.mean_diff) + ci, t, number(r.p), number(r.p_holm),
-                     number(r.cohen_dz), number(r.wilcoxon_W), number(r.wilcoxon_p), number(r.rank_biserial_r),
-                     welch, number(r.welch_p),
-                     esc("; ".join(x for x in (r.excluded, r.note) if isinstance(x, str) and x))])
-    header = ["comparison (a vs b)", "outcome", "better", "pairs (excluded)", "mean a − b [95% CI]", "paired t (df)",
-              "p", "p Holm", "d_z", "Wilcoxon W", "p", "rank-biserial r", "Welch t (df)", "p", "notes"]
-    return f'<div class="wide" style="overflow-x: auto">{table(header, rows, text_columns=2)}</div>'
+def stats_docs() -> dict:
+    """{table name: (title, caption, {column: description})} from ergimit.stats_docs where it exists."""
+    try:
+        module = importlib.import_module("ergimit.stats_docs")
+    except ImportError:
+        return {}
+    return module.table_docs()
 
 
-def index_page(title: str, selections: list[Selection], values: pd.DataFrame, comparisons: pd.DataFrame,
-               figures: list[str | Path], summary: str) -> str:
-    """The study's front page: Fig. 4 and the tests, Figs. 2-3, every subject with a link and its notes."""
-    subjects = [sel.subject for sel in selections]
-    st = values[values["outcome"] == "success_time_s"].set_index("subject")
-    groups = ["demos", "posonly", "negonly", "posneg", "expert"]
+STATS_TITLES = {"comparisons": ("The paired comparisons",
+                                "Each comparison a vs b over the subjects that have both: paired t test, Holm-adjusted "
+                                "over the table, Cohen's d_z, Wilcoxon signed-rank test with its rank-biserial r, and "
+                                "the Welch t (for comparison with the paper's printed figures)."),
+                "subjects": ("Per-subject values",
+                             "Each subject's mean over its positive demos and over the seeds of each definition's "
+                             "reconstructions, for both outcomes.")}
+
+
+def csv_table(path: str | Path, docs: dict) -> str:
+    """A CSV of results/stats/ as an HTML table with its title, caption and column descriptions; a table much
+    wider than long is shown transposed, so that it fits a laptop screen."""
+    path = Path(path)
+    frame = pd.read_csv(path, keep_default_na=False, na_values=[""])
+    title, caption, columns = docs.get(path.stem) or (STATS_TITLES.get(path.stem, (path.stem, ""))[0],
+                                                      STATS_TITLES.get(path.stem, ("", ""))[1], {})
+
+    def cell(v):
+        return esc(v) if isinstance(v, str) else number(v)
+    out = [f'<h3 id="stats-{esc(path.stem)}">{esc(title)} <span class="muted">({esc(path.name)})</span></h3>']
+    if caption:
+        out.append(f"<p>{esc(caption)}</p>")
+    if frame.shape[1] > 10 and frame.shape[0] <= 12:
+        keys = [c for c in frame.columns[:2] if frame[c].dtype == object] or [frame.columns[0]]
+        header = [esc(" / ".join(keys))] + [esc(" / ".join(str(v) for v in r)) for r in frame[keys].itertuples(index=False)]
+        rows = [[f"<b>{esc(c)}</b>"] + [cell(v) for v in frame[c]] for c in frame.columns if c not in keys]
+        out.append(table(header, rows, text_columns=1, css="wide"))
+    else:
+        rows = [[cell(v) for v in r] for r in frame.itertuples(index=False)]
+        out.append(table([esc(c) for c in frame.columns], rows, text_columns=1,
+                         css="wide" if frame.shape[1] > 8 else ""))
+    if columns:
+        out.append("<details><summary>Columns</summary><ul>" + "".join(
+            f"<li><code>{esc(c)}</code>: {esc(d)}</li>" for c, d in columns.items()) + "</ul></details>")
+    return "\n".join(out)
+
+
+def calibration_html(calibration: dict, folder: Path) -> str:
+    """The calibration of the simulated participants: the targets fixed in advance, and its figures."""
+    rows = [[esc(t["text"]), esc(t["bound"]), number(t["value"]), "yes" if t["met"] else "<b>no</b>", esc(t["source"])]
+            for t in calibration["targets"]]
+    met = sum(bool(t["met"]) for t in calibration["targets"])
+    stats = calibration.get("stats", {})
+    out = ['<h2 id="calibration">Calibration of the simulated participants</h2>',
+           f"<p>The participant model's targets were fixed from the real operator's recordings "
+           f"({esc(stats.get('real_trials', '?'))} trials, measured over their first 10 s) and from the paper's "
+           f"protocol before the model was tuned. <b>{met} of {len(rows)} targets met.</b></p>",
+           table(["target", "bound", "value", "met", "source of the bound"], rows, text_columns=5)]
+    captions = {"population": "Success by set over the simulated participants.",
+                "learning": "Learning across the attempts of the three sets.",
+                "skilled": "The skilled end of the simulated population against the real operator's trials."}
+    for key, name in calibration.get("figures", {}).items():
+        if (folder / name).exists():
+            out.append(figure(folder / name, f"calibration: {key}", esc(captions.get(key, key))))
+    return "\n".join(out)
+
+
+FIG_CAPTIONS = {
+    "fig4": ("Fig. 4: reconstructions vs demonstrations over all subjects",
+             "Each subject's mean over its positive demos and over seeds of its posonly and posneg reconstructions "
+             "(grey lines join a subject; black diamonds: means with 95 % CIs). Green lines: dotted, the mean of the "
+             "expert's demos; dashed, the reconstruction of the expert's task definition (two different numbers). "
+             "Brackets: paired t, Holm-adjusted p and d_z."),
+    "fig2": ("Fig. 2: the expert's task definition",
+             "The definition learned from the three expert demos as a density over (θ, θ̇), its reconstruction from "
+             "the hanging start as dots, and the reconstruction's θ, θ̇ and cart position over time with the "
+             "success intervals shaded."),
+    "fig3": ("Fig. 3: one subject's task definitions",
+             "posonly, negonly and posneg definitions of one subject with their reconstructions (first seed)."),
+    "fig5": ("Fig. 5: robot arm, reaching around an obstacle",
+             "posonly and posneg task definitions over the workspace with the arm's measured end-effector path of "
+             "one run; obstacle hatched, target in blue, contacts as crosses."),
+    "fig6": ("Fig. 6: robot arm, cleaning around an object",
+             "A positive and a negative demonstration; the posneg definition with one run's measured path over the "
+             "coverage grid; the scores of every run per definition."),
+}
+
+
+def index_page(title: str, selections: list[Selection], values: pd.DataFrame, figures: dict[str, str | Path],
+               summary: str, stats_tables: list[str | Path], header: str, example: dict | None = None,
+               calibration: tuple[dict, Path] | None = None) -> str:
+    """The study's front page: banner, summary, every figure, the statistics tables, the calibration, the
+    subjects with links. figures: {"fig2".."fig6": PNG} (those present)."""
+    subjects = [sel.subject for sel in selections if sel.subject != EXPERT]
+    by = {o: values[values["outcome"] == o].set_index("subject") for o in OUTCOMES}
+    header_cells = ["subject"] + [f"{g}<br>success (s)" for g in GROUPS] + [f"{g}<br>metric" for g in GROUPS] + ["notes"]
     rows = []
     for sel in selections:
         s = sel.subject
-        cells = [number(st.loc[s, g]) if s in st.index else "–" for g in groups]
+        cells = [number(by[o].loc[s, g]) if s in by[o].index and g in by[o] else "–" for o in OUTCOMES for g in GROUPS]
         skipped = [f"{n} skipped: {r}" for n, r in sel.definitions().items() if r]
         rows.append([f'<a href="{esc(s)}.html">{esc(s)}</a>'] + cells + [esc("; ".join(skipped))])
+    header_cells, rows = drop_empty_columns(header_cells, rows)
     excluded = [sel.subject for sel in selections if sel.subject != EXPERT and any(sel.definitions().values())]
-    names = ", ".join(name for name, _, _ in COMPARISONS)
-    body = [f"<h1>{esc(title)}</h1>",
-            f"<p>{len([s for s in subjects if s != EXPERT])} subjects and the expert. Comparisons: {esc(names)}; "
-            "paired t over subjects, Holm-adjusted over the table, with the Wilcoxon signed-rank test and the "
-            "Welch t (for comparison with the paper's printed figures).</p>"]
+    sections = [("summary", "Summary"), ("figures", "Figures"), ("statistics", "Statistics tables")]
+    if calibration:
+        sections.append(("calibration", "Calibration"))
+    sections.append(("subjects", "Subjects"))
+    body = [f"<h1>{esc(title)}</h1>", header,
+            "<nav>" + "".join(f'<a href="#{a}">{esc(t)}</a>' for a, t in sections) + "</nav>",
+            f"<p>{len(subjects)} subjects and the expert. Success time: seconds inside the success set of the upright "
+            "(higher is better); ergodic metric: against the true task, a delta at the upright (lower is better).</p>"]
     if excluded:
         body.append(f'<div class="note">{len(excluded)} subject(s) lack demonstrations for some definitions and are '
                     f"left out of the comparisons that need them: {esc(', '.join(excluded))} (see their pages).</div>")
-    body += ["<h2>Reconstructions vs demonstrations (Fig. 4)</h2>", image(figures[0], "Fig. 4: all subjects"),
-             comparisons_html(comparisons),
-             "<h2>Expert task definition (Fig. 2)</h2>", image(figures[1], "Fig. 2: expert definition"),
-             "<h2>One subject's definitions (Fig. 3)</h2>", image(figures[2], "Fig. 3: one subject"),
-             "<h2>Subjects</h2><p>Mean success time (s) of each group; follow a subject for its page.</p>",
-             table(["subject", "demos", "posonly", "negonly", "posneg", "expert", "notes"], rows, text_columns=1),
-             "<h2>Summary: our numbers beside the paper's</h2>", f"<pre>{esc(summary)}</pre>"]
+    body += ['<h2 id="summary">Summary: our numbers beside the paper\'s</h2>', markdown_html(summary, shift=2),
+             '<h2 id="figures">Figures</h2>']
+    for key in ("fig4", "fig2", "fig3", "fig5", "fig6"):
+        if key in figures:
+            head, caption = FIG_CAPTIONS[key]
+            if key == "fig3" and example:
+                caption += f" Subject chosen by a rule fixed in advance: {example['why']}."
+            body += [f'<h3 id="{key}">{esc(head)}</h3>', figure(figures[key], head, esc(caption))]
+    docs = stats_docs()
+    body.append('<h2 id="statistics">Statistics tables</h2>')
+    body += [csv_table(p, docs) for p in stats_tables]
+    if calibration:
+        body.append(calibration_html(*calibration))
+    body += ['<h2 id="subjects">Subjects</h2><p>Mean success time and ergodic metric of each group; follow a '
+             "subject for its page.</p>", table(header_cells, rows, text_columns=1, css="wide")]
     return page(title, "\n".join(body))

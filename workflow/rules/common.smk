@@ -111,14 +111,6 @@ def learn_arguments(wildcards, input):
     return " ".join(args)
 
 
-def example_subject():
-    """Fig. 3's subject: the configured one if it has all three definitions, else the first that does
-    (else the first subject), so that the figure never depends on anything but the study and the config."""
-    full = [s for s in SUBJECTS if len(definitions(s)) == len(SUBJECT_DEFINITIONS)]
-    wanted = config["figures"]["example_subject"]
-    return wanted if wanted in full else (full or SUBJECTS)[0]
-
-
 def selection_arguments():
     pos, neg = config["selection"]["positives"], config["selection"]["negatives"]
     return (f"--positive-set {pos['set']} --positives {pos['count']} --negative-set {neg['set']} "
@@ -167,3 +159,15 @@ def sweep_reconstruction_dirs(wildcards):
 def sweep_sac_arguments(wildcards):
     sac = {**config["reconstruction"]["sac"], "q": wildcards.q, "horizon": wildcards.horizon}
     return "--sac " + " ".join(f"{k}={v}" for k, v in sorted(sac.items()))
+
+
+# --- reports (workflow/rules/report.smk)
+def stats_tables(wildcards=None):
+    """Every CSV table that a rule writes into results/stats/ (the index shows each one)."""
+    return sorted({str(f) for r in workflow.rules for f in r.output
+                   if str(f).startswith(f"{R}/stats/") and str(f).endswith(".csv") and "{" not in str(f)})
+
+
+CALIBRATION = [f"{R}/calibration"] if config["raw_dir"] is None else []
+CALIBRATION_ARG = f"--calibration {R}/calibration" if CALIBRATION else ""
+GAP = config["report"]["gap_tolerance_s"]

@@ -3,13 +3,13 @@
 
 rule figures:
     input:
-        example_selection=lambda wildcards: selection_table(example_subject()),
-        example_definitions=lambda wildcards: definition_files(example_subject()),
-        example_reconstructions=lambda wildcards: reconstruction_dirs(example_subject()),
-        tables=[selection_table(s) for s in SUBJECTS],
+        example_selection=[selection_table(s) for s in SUBJECTS],
+        example_definitions=lambda wildcards: [f for s in SUBJECTS for f in definition_files(s)],
+        example_reconstructions=lambda wildcards: [d for s in SUBJECTS for d in reconstruction_dirs(s)],
         study=STUDY["study"],
         expert_definition=f"{R}/definitions/{EXPERT}/expert.json",
         expert_reconstructions=f"{R}/reconstructions/{EXPERT}",
+        metrics=f"{R}/metrics.csv",
         values=f"{R}/stats/subjects.csv",
         comparisons=f"{R}/stats/comparisons.csv",
     output:
@@ -17,6 +17,11 @@ rule figures:
         fig3=report(f"{R}/figures/fig3.png", caption="../report/fig3.rst", category="Paper figures"),
         fig4=report(f"{R}/figures/fig4.png", caption="../report/fig4.rst", category="Paper figures"),
         pdfs=multiext(f"{R}/figures/fig", "2.pdf", "3.pdf", "4.pdf"),
+        example=f"{R}/figures/fig3.json",
+    params:
+        rule=config["figures"]["example_subject_rule"],
+        target=config["figures"]["example_demo_success_s"],
+        subject=config["figures"]["example_subject"],
     log:
         f"{LOGS}/figures.log",
     conda:
@@ -25,8 +30,9 @@ rule figures:
         "python -m ergimit figures --study {input.study} --expert-definition {input.expert_definition}"
         " --expert-reconstructions {input.expert_reconstructions} --example-selection {input.example_selection}"
         " --example-definitions {input.example_definitions} --example-reconstructions {input.example_reconstructions}"
-        " --values {input.values} --comparisons {input.comparisons}"
-        " --out {output.fig2} {output.fig3} {output.fig4} > {log} 2>&1"
+        " --example-rule {params.rule} --example-demo-success {params.target} --example-subject {params.subject}"
+        " --metrics {input.metrics} --values {input.values} --comparisons {input.comparisons}"
+        " --out {output.fig2} {output.fig3} {output.fig4} --out-example {output.example} > {log} 2>&1"
 
 
 rule subject_figures:

@@ -6,8 +6,8 @@ rule stats:
         metrics=f"{R}/metrics.csv",
         validated=f"{R}/validated/study.json",
     output:
-        comparisons=f"{R}/stats/comparisons.csv",
-        values=f"{R}/stats/subjects.csv",
+        comparisons=report(f"{R}/stats/comparisons.csv", caption="../report/stats.rst", category="2. Statistics"),
+        values=report(f"{R}/stats/subjects.csv", caption="../report/stats.rst", category="2. Statistics"),
     log:
         f"{LOGS}/stats.log",
     conda:

@@ -39,7 +39,8 @@ if config["raw_dir"] is None:
             study=f"{R}/raw/simulated",
             validated=f"{R}/validated/study.json",
         output:
-            directory(f"{R}/calibration"),
+            report(directory(f"{R}/calibration"), patterns=["{name}.png"], caption="../report/calibration.rst",
+                   category="3. Calibration"),
         log:
             f"{LOGS}/calibrate.log",
         conda:

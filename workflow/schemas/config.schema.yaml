@@ -126,7 +126,18 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      example_subject: {type: string, default: S06, description: "Fig. 3's subject"}
+      example_subject_rule:
+        enum: [nearest_demo_success, configured]
+        default: nearest_demo_success
+        description: "Fig. 3's subject: nearest_demo_success (demos' mean success time nearest example_demo_success_s) or configured (example_subject)"
+      example_demo_success_s: {type: number, minimum: 0, default: 5.6, description: "the nearest_demo_success rule's target (s)"}
+      example_subject: {type: string, default: S06, description: "Fig. 3's subject under the configured rule"}
+  report:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      gap_tolerance_s: {type: number, minimum: 0, default: 0.2, description: "stays in the success set separated by less than this (s) count as one"}
   arm:
     description: the robot-arm tasks (paper §IV, Figs. 5-6)
     type: object
