@@ -1,30 +1,26 @@
-"""The HTML reports: each page of the small run opens in headless chromium and every figure on it loads;
-pages are self-contained and deterministic; a subject short of demonstrations shows a note."""
+"""The HTML reports as a reader sees them: each page of the small run laid out by headless Chromium at laptop
+width (1280 px) loads every figure, links only to what exists, fits every table on the screen, and names
+whose participants the study has; the summary's verdict rules; screenshots for the documentation."""
 
 from __future__ import annotations
 
 import re
-import shutil
-import subprocess
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
-from ergimit.reports.html import number, subject_page
+from ergimit.evaluation import stays, success_intervals
+from ergimit.reports.html import banner, number, subject_page
+from ergimit.reports.summary import PAPER_CLAIMS, arm_failures, expert_claim, verdict
 from ergimit.study.select import Attempt, Selection
+from ergimit.trajectories import Trajectory
 
+import browser
 from small_pipeline import small_run
 
-CHROMIUM = shutil.which("chromium")
-CHROMIUM_FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
-                  "--disable-background-networking", "--disable-component-update", "--disable-sync"]
-# appended to a copy of a page: after load, write how many images there are and how many failed
-CHECK = """<script>window.addEventListener("load", () => {
-  const images = [...document.images];
-  const broken = images.filter(i => !i.complete || i.naturalWidth === 0).length;
-  document.body.insertAdjacentHTML("beforeend", `<p id="image-check">IMAGES ${images.length} BROKEN ${broken}</p>`);
-});</script>"""
+INTERNAL = ("What the issue asks", "ergimit/", "method.md", "issue", "/work/", "shared/")
 
 
 @pytest.fixture(scope="module")
@@ -32,48 +28,111 @@ def report(tmp_path_factory):
     return small_run(tmp_path_factory) / "results" / "report"
 
 
-def chromium(tmp_path: Path, *args: str) -> subprocess.CompletedProcess:
-    if CHROMIUM is None:
+@pytest.fixture(scope="module")
+def layouts(report, tmp_path_factory):
+    """Every page's layout at 1280 px, measured once."""
+    if browser.CHROMIUM is None:
         pytest.skip("chromium is not installed (apt-get install -y chromium; .ci/setup.sh does it)")
-    return subprocess.run([CHROMIUM, *CHROMIUM_FLAGS, f"--user-data-dir={tmp_path / 'profile'}", *args],
-                          capture_output=True, text=True, timeout=120)
+    work = tmp_path_factory.mktemp("chromium")
+    return {p.name: browser.measure(p, work) for p in sorted(report.glob("*.html"))}
 
 
-def loaded_images(page: Path, tmp_path: Path) -> tuple[int, int]:
-    """(images, broken images) of a page as rendered by chromium."""
-    probe = tmp_path / f"probe-{page.name}"
-    probe.write_text(page.read_text().replace("</body>", CHECK + "\n</body>"))
-    out = chromium(tmp_path, "--virtual-time-budget=10000", "--dump-dom", probe.as_uri())
-    assert out.returncode == 0, out.stderr[-2000:]
-    m = re.search(r'<p id="image-check">IMAGES (\d+) BROKEN (\d+)</p>', out.stdout)
-    assert m, f"{page.name}: the page did not finish loading in chromium:\n{out.stdout[:500]}"
-    return int(m.group(1)), int(m.group(2))
+def test_every_page_loads_its_figures_and_links_only_what_exists(report, layouts):
+    assert "index.html" in layouts and len(layouts) >= 3
+    for name, m in layouts.items():
+        # index: Figs. 4, 2, 3, 5, 6 and the 3 calibration figures; a subject: demos and definitions
+        assert (m["images"], m["broken"]) == ((8, 0) if name == "index.html" else (2, 0)), name
+        assert m["missing_anchors"] == [], name
+        for href in m["anchors"]:
+            if not href.startswith("#"):
+                assert (report / href.split("#")[0]).exists(), f"{name}: broken link {href}"
 
 
-def test_every_page_opens_and_shows_its_figures(report, tmp_path):
-    pages = sorted(report.glob("*.html"))
-    assert [p.name for p in pages if p.name == "index.html"] == ["index.html"]
-    for page in pages:
-        images, broken = loaded_images(page, tmp_path)
-        assert (images, broken) == ((3, 0) if page.name == "index.html" else (2, 0)), page.name
+def test_every_table_and_the_verdict_column_fit_at_1280_px(layouts):
+    for name, m in layouts.items():
+        assert m["view"] == browser.WIDTH and m["page_scroll"] <= m["view"], f"{name} scrolls sideways"
+        for t in m["tables"]:
+            assert t["scroll"] <= t["parent"] + 1 and t["right"] <= m["view"], name
+            for th in t["heads"]:
+                assert 0 <= th["left"] and th["right"] <= m["view"] and th["width"] > 20, (name, th)
+    verdicts = [t for t in layouts["index.html"]["tables"] if t["heads"] and t["heads"][-1]["text"] == "verdict"]
+    assert len(verdicts) == 1 and len(verdicts[0]["heads"]) == 10
 
 
-def test_index_screenshot_renders(report, tmp_path):
-    shot = tmp_path / "index.png"
-    out = chromium(tmp_path, f"--screenshot={shot}", "--window-size=1200,2000", (report / "index.html").as_uri())
-    assert out.returncode == 0, out.stderr[-2000:]
-    assert shot.stat().st_size > 50_000          # figures and tables, not a blank page
+def test_the_banner_names_the_participants_source(layouts):
+    for name, m in layouts.items():
+        assert "participants are simulated" in m["banner"] and "targets met" in m["banner"], name
+    own = banner("lab-2021", "recorded", None)
+    assert "own recorded participants" in own and "simulated" not in own
 
 
-def test_pages_are_self_contained_and_link_every_subject(report):
+def test_pages_are_self_contained_link_every_subject_and_say_nothing_internal(report):
     index = (report / "index.html").read_text()
-    for page in report.glob("*.html"):
+    assert "<pre>" not in index and "<table>" in index and "Calibration of the simulated participants" in index
+    pages = sorted(report.glob("*.html"))
+    subjects = [p.stem for p in pages if p.name != "index.html"]
+    for page in pages:
         text = page.read_text()
         assert "<script" not in text and 'src="data:image/png;base64,' in text
         assert not re.search(r'src="(?!data:)', text)           # nothing fetched from elsewhere
+        words = re.sub(r'src="data:[^"]*"', "", text)
+        assert not [w for w in INTERNAL if w in words], page.name
         if page.name != "index.html":
-            assert f'href="{page.name}"' in index
-            assert 'href="index.html"' in text
+            assert f'href="{page.name}"' in index and 'href="index.html"' in text
+            assert "longest stay" in text and "first entry" in text
+    # previous / next links follow the page order
+    first, second = sorted(subjects)[:2]
+    assert f'href="{second}.html" rel="next"' in (report / f"{first}.html").read_text()
+
+
+def test_screenshots_of_the_index_and_a_subject_page(report, tmp_path):
+    if browser.CHROMIUM is None:
+        pytest.skip("chromium is not installed")
+    from PIL import Image
+
+    for shot in browser.screenshots(report, tmp_path / "img", tmp_path):
+        with Image.open(shot) as im:
+            assert im.size[0] == browser.WIDTH
+            assert len(set(im.convert("L").resize((64, 64)).getdata())) > 20   # figures and tables, not blank
+
+
+def _traj(inside: list[int], dt: float = 0.05) -> Trajectory:
+    t = np.arange(len(inside) + 1) * dt
+    theta = np.r_[np.where(np.array(inside) > 0, 0.0, np.pi), np.pi]
+    return Trajectory(t, np.c_[theta, np.zeros_like(t), np.zeros_like(t), np.zeros_like(t)], np.zeros((len(t), 1)))
+
+
+def test_stays_merge_gaps_shorter_than_the_tolerance():
+    traj = _traj([0] * 4 + [1] * 20 + [0] * 2 + [1] * 10 + [0] * 10 + [1] * 4)
+    assert len(success_intervals(traj)) == 3
+    merged = success_intervals(traj, gap=0.2)
+    assert [(round(a, 2), round(b, 2)) for a, b in merged] == [(0.2, 1.8), (2.3, 2.5)]
+    s = stays(traj, gap=0.2)
+    assert s["first_entry_s"] == pytest.approx(0.2) and s["longest_stay_s"] == pytest.approx(1.6)
+    assert s["time_inside_s"] == pytest.approx(1.7)
+    assert np.isnan(stays(_traj([0] * 5))["first_entry_s"])
+
+
+def test_verdicts_partly_and_the_expert_by_merged_stays():
+    row = pd.Series({"p_holm": 0.2, "mean_diff": 2.0, "a": "posneg", "b": "demos", "note": ""})
+    better = PAPER_CLAIMS[2]
+    assert verdict(better, row).startswith("partly")
+    assert verdict(better, row.copy().mask(row.index == "p_holm", 0.01)) == "reproduces"
+    assert verdict(better, row.copy().mask(row.index == "mean_diff", -1.0)).startswith("does not reproduce")
+    long = {"first_entry_s": 4.75, "longest_stay_s": 20.9, "time_inside_s": 20.7}
+    short = {"first_entry_s": 4.75, "longest_stay_s": 2.0, "time_inside_s": 12.0}
+    assert "**reproduces**" in expert_claim({0: long, 1: long, 2: short}, 30.0, 0.2)[0]
+    line, failed = expert_claim({0: long, 1: short, 2: short}, 30.0, 0.2)
+    assert "**partly**" in line and "swing through" in failed[2][0]
+
+
+def test_unmet_arm_claims_are_listed_with_their_numbers_and_cause():
+    text = ("### The paper's claims, and what came out\n\n- posneg cleaning, median score >= 0.9: **not met** "
+            "(median score 0.40).\n- reaching, no contact: **met** (0/2).\n\nWhy posneg cleaning falls short. "
+            "The bowl is in the middle.\n\n### Later\n")
+    (title, v, why), = arm_failures(text)
+    assert "cleaning" in title and v == "does not reproduce"
+    assert why == ["the numbers: median score 0.40.", "likely cause: The bowl is in the middle."]
 
 
 def test_a_subject_page_shows_its_shortfall(tmp_path):
@@ -84,11 +143,13 @@ def test_a_subject_page_shows_its_shortfall(tmp_path):
                     notes={"negative": "only 1 unsuccessful attempts in set 1 (3 needed): no negative demonstrations"})
     metrics = pd.DataFrame({"subject": "S05", "source": ["demo_pos", "posonly"], "item": ["s3a1", "0"],
                             "success_time_s": [3.0, 4.5], "ergodic_metric": [0.004, 0.003]})
-    page = subject_page(sel, metrics, [png, png])
-    assert page == subject_page(sel, metrics, [png, png])          # deterministic
+    runs = {"posonly": {0: {"first_entry_s": 1.25, "longest_stay_s": 4.0, "time_inside_s": 4.5}}}
+    page = subject_page(sel, metrics, [png, png], run_stays=runs, neighbours=("S04", None))
+    assert page == subject_page(sel, metrics, [png, png], run_stays=runs, neighbours=("S04", None))
     assert page.count('class="note"') == 2                          # negonly and posneg skipped
     assert "negonly skipped</b>: only 1 unsuccessful attempts in set 1" in page
-    assert "<td class=text>posonly</td>" in page and "<td>4.5</td>" in page
+    assert "<td>1.25</td><td>4</td><td>4.5</td>" in page
+    assert 'href="S04.html" rel="prev"' in page and 'rel="next"' not in page
 
 
 def test_numbers_in_tables():
