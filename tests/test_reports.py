@@ -96,6 +96,21 @@ def test_screenshots_of_the_index_and_a_subject_page(report, tmp_path):
             assert len(set(im.convert("L").resize((64, 64)).getdata())) > 20   # figures and tables, not blank
 
 
+def test_snakemake_report_has_the_summary_the_tables_and_every_figure(report, tmp_path):
+    import zipfile
+
+    from small_pipeline import small_args, snakemake
+
+    work = report.parents[1]
+    out = snakemake(work, *small_args(work), "--report", str(tmp_path / "report.zip"))
+    assert out.returncode == 0, out.stderr[-3000:]
+    names = {Path(n).name for n in zipfile.ZipFile(tmp_path / "report.zip").namelist()}
+    for name in ("summary.md", "index.html", "comparisons.csv", "subjects.csv", "fig2.png", "fig3.png", "fig4.png",
+                 "fig5.png", "fig6.png", "calibration_population.png", "calibration_learning.png",
+                 "calibration_skilled.png", "S01_demos.png", "expert_definitions.png"):
+        assert name in names, name
+
+
 def _traj(inside: list[int], dt: float = 0.05) -> Trajectory:
     t = np.arange(len(inside) + 1) * dt
     theta = np.r_[np.where(np.array(inside) > 0, 0.0, np.pi), np.pi]
