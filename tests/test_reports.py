@@ -93,7 +93,7 @@ def test_screenshots_of_the_index_and_a_subject_page(report, tmp_path):
     for shot in browser.screenshots(report, tmp_path / "img", tmp_path):
         with Image.open(shot) as im:
             assert im.size[0] == browser.WIDTH
-            assert len(set(im.convert("L").resize((64, 64)).getdata())) > 20   # figures and tables, not blank
+            assert len(np.unique(np.asarray(im.convert("L").resize((64, 64))))) > 20   # figures and tables, not blank
 
 
 def test_snakemake_report_has_the_summary_the_tables_and_every_figure(report, tmp_path):
