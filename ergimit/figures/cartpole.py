@@ -251,7 +251,7 @@ def comparison_figure(values, comparisons, groups=("demos", "posonly", "posneg")
                     ax.axhline(e, color=COLORS["expert"], linestyle=style, linewidth=1.0,
                                label=f"{label} ({e:.3g})")
             if ax.get_legend_handles_labels()[0]:
-                ax.legend(loc="best", fontsize=7, frameon=False)
+                ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.09), fontsize=7, frameon=False, ncol=2)
         ax.set_xticks(x, [LABELS[g] for g in groups])
         for tick, g in zip(ax.get_xticklabels(), groups):
             tick.set_color(COLORS[g])
