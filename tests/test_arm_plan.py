@@ -140,7 +140,8 @@ def test_summary_and_figures(batches, demo_dirs, tmp_path):
     assert tuple(metrics.columns) == METRIC_COLUMNS and list(metrics["task"].unique()) == ["reaching", "cleaning"]
     assert tuple(pd.read_csv(out / "tracking.csv").columns) == TRACKING_COLUMNS
     text = (out / "summary.md").read_text()
-    assert text.startswith("## Robot-arm tasks") and "| posneg | 1 |" in text and "What the issue asks" in text
+    assert text.startswith("## Robot-arm tasks") and "| posneg | 1 |" in text
+    assert "The paper's claims, and what came out" in text and "issue" not in text
     fig_args = ["arm-figures", "--reaching", str(batches / "reaching"), "--cleaning", str(batches / "cleaning"),
                 "--cleaning-demos", str(demo_dirs["cleaning"]), "--out-dir", str(out / "figures")]
     assert main(fig_args) == 0

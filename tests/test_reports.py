@@ -170,3 +170,23 @@ def test_a_subject_page_shows_its_shortfall(tmp_path):
 def test_numbers_in_tables():
     assert number(float("nan")) == "–" and number(None) == "–"
     assert number(0.000123) == "1.23e-04" and number(12.3456) == "12.3" and number(3) == "3"
+
+
+def test_the_likely_cause_is_argued_from_the_numbers():
+    from ergimit.reports.summary import causes
+
+    rng = np.random.default_rng(3)
+    subjects = [f"S{i:02d}" for i in range(1, 25)]
+    demos = np.linspace(1.0, 25.0, 24)                        # demos' success times, spread like the study's
+    metric_demos = 0.003 - 1e-4 * demos
+    metric_posonly = metric_demos + 1e-5 * demos + rng.normal(0, 1e-6, 24)   # worse where the demos are best
+    values = pd.concat([
+        pd.DataFrame({"subject": subjects, "outcome": "success_time_s", "demos": demos, "posonly": demos}),
+        pd.DataFrame({"subject": subjects, "outcome": "ergodic_metric", "demos": metric_demos,
+                      "posonly": metric_posonly})])
+    row = pd.Series({"cohen_dz": 0.54, "mean_diff": float(np.mean(metric_posonly - metric_demos)), "p_holm": 0.03})
+    out = causes(PAPER_CLAIMS[1], row, values, subjects)
+    assert "is better in 0 of 24 subjects" in out[0]
+    assert out[-1].startswith("likely cause: posonly loses most where demos is best (rho = -1.00)")
+    few = causes(PAPER_CLAIMS[1], row, values, subjects[:5])
+    assert few[-1].startswith("likely cause: only 5 subjects")
