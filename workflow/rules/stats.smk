@@ -24,10 +24,10 @@ rule stats_review:
         metrics=f"{R}/metrics.csv",
         validated=f"{R}/validated/study.json",
     output:
-        equivalence=f"{R}/stats/equivalence.csv",
-        bootstrap=f"{R}/stats/bootstrap.csv",
-        mixed=f"{R}/stats/mixed_model.csv",
-        power=f"{R}/stats/power.csv",
+        equivalence=report(f"{R}/stats/equivalence.csv", caption="../report/stats_review.rst", category="2. Statistics"),
+        bootstrap=report(f"{R}/stats/bootstrap.csv", caption="../report/stats_review.rst", category="2. Statistics"),
+        mixed=report(f"{R}/stats/mixed_model.csv", caption="../report/stats_review.rst", category="2. Statistics"),
+        power=report(f"{R}/stats/power.csv", caption="../report/stats_review.rst", category="2. Statistics"),
     params:
         s=config["stats"],
     log:
@@ -48,8 +48,8 @@ rule stats_learning:
         study=STUDY["study"],
         validated=f"{R}/validated/study.json",
     output:
-        attempts=f"{R}/stats/attempts.csv",
-        learning=f"{R}/stats/learning.csv",
+        attempts=report(f"{R}/stats/attempts.csv", caption="../report/stats_review.rst", category="2. Statistics"),
+        learning=report(f"{R}/stats/learning.csv", caption="../report/stats_review.rst", category="2. Statistics"),
     log:
         f"{LOGS}/stats_learning.log",
     conda:
