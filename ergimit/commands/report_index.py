@@ -59,7 +59,8 @@ def run(args) -> int:
     example = json.loads(Path(args.example).read_text()) if args.example else None
     header = banner(read_study(args.study).name, kind, calibration, link=False)
     text = index_page(args.title, selections, values, figures, Path(args.summary).read_text(), args.stats, header,
-                      example, (calibration, Path(args.calibration)) if calibration else None)
+                      example, (calibration, Path(args.calibration)) if calibration else None,
+                      out_dir=Path(args.out).parent)
     atomic_write_text(args.out, text)
     print(f"wrote {args.out}")
     return 0

@@ -9,6 +9,7 @@ from __future__ import annotations
 import base64
 import html
 import importlib
+import os
 import re
 from pathlib import Path
 
@@ -204,6 +205,8 @@ def stats_docs() -> dict:
     return module.table_docs()
 
 
+MAX_INLINE_ROWS = 60   # longer tables (e.g. every attempt) are linked, not inlined
+
 STATS_TITLES = {"comparisons": ("The paired comparisons",
                                 "Each comparison a vs b over the subjects that have both: paired t test, Holm-adjusted "
                                 "over the table, Cohen's d_z, Wilcoxon signed-rank test with its rank-biserial r, and "
@@ -213,7 +216,7 @@ STATS_TITLES = {"comparisons": ("The paired comparisons",
                              "reconstructions, for both outcomes.")}
 
 
-def csv_table(path: str | Path, docs: dict) -> str:
+def csv_table(path: str | Path, docs: dict, out_dir: str | Path | None = None) -> str:
     """A CSV of results/stats/ as an HTML table with its title, caption and column descriptions; a table much
     wider than long is shown transposed, so that it fits a laptop screen."""
     path = Path(path)
@@ -226,7 +229,11 @@ def csv_table(path: str | Path, docs: dict) -> str:
     out = [f'<h3 id="stats-{esc(path.stem)}">{esc(title)} <span class="muted">({esc(path.name)})</span></h3>']
     if caption:
         out.append(f"<p>{esc(caption)}</p>")
-    if frame.shape[1] > 10 and frame.shape[0] <= 12:
+    if frame.shape[0] > MAX_INLINE_ROWS:
+        out.append(f'<p>{frame.shape[0]} rows of {frame.shape[1]} columns: too long to read here; '
+                   f'<a href="{esc(os.path.relpath(path, out_dir))}">the CSV</a>.</p>' if out_dir else
+                   f"<p>{frame.shape[0]} rows of {frame.shape[1]} columns, in {esc(path.name)}.</p>")
+    elif frame.shape[1] > 10 and frame.shape[0] <= 12:
         keys = [c for c in frame.columns[:2] if frame[c].dtype == object] or [frame.columns[0]]
         header = [esc(" / ".join(keys))] + [esc(" / ".join(str(v) for v in r)) for r in frame[keys].itertuples(index=False)]
         rows = [[f"<b>{esc(c)}</b>"] + [cell(v) for v in frame[c]] for c in frame.columns if c not in keys]
@@ -284,7 +291,7 @@ FIG_CAPTIONS = {
 
 def index_page(title: str, selections: list[Selection], values: pd.DataFrame, figures: dict[str, str | Path],
                summary: str, stats_tables: list[str | Path], header: str, example: dict | None = None,
-               calibration: tuple[dict, Path] | None = None) -> str:
+               calibration: tuple[dict, Path] | None = None, out_dir: str | Path | None = None) -> str:
     """The study's front page: banner, summary, every figure, the statistics tables, the calibration, the
     subjects with links. figures: {"fig2".."fig6": PNG} (those present)."""
     subjects = [sel.subject for sel in selections if sel.subject != EXPERT]
@@ -319,7 +326,7 @@ def index_page(title: str, selections: list[Selection], values: pd.DataFrame, fi
             body += [f'<h3 id="{key}">{esc(head)}</h3>', figure(figures[key], head, esc(caption))]
     docs = stats_docs()
     body.append('<h2 id="statistics">Statistics tables</h2>')
-    body += [csv_table(p, docs) for p in stats_tables]
+    body += [csv_table(p, docs, out_dir) for p in stats_tables]
     if calibration:
         body.append(calibration_html(*calibration))
     body += ['<h2 id="subjects">Subjects</h2><p>Mean success time and ergodic metric of each group; follow a '
