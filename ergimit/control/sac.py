@@ -40,6 +40,10 @@ class SACConfig:
     q_per_horizon: bool = True     # scale q by (t_i + T) / T: constant authority as memory grows
     explore: float = 1.0           # std of the seeded initial nominal control (breaks symmetry)
     track_soft_margin: float = 3.5  # m (cart-pole): the barrier starts this far inside the track end
+    controller: str = "sac+ilqr"   # "sac", or "sac+ilqr": each SAC cycle followed by an ergodic iLQR step
+    ilqr_mu: float = 1e-3          # iLQR: regularisation added to the control Hessian
+    sac_every: int = 2             # sac+ilqr: SAC's action search every this many control steps
+    start_spread: float = 0.01     # rad (cart-pole): the hanging start's theta is pi + U(-s, s), drawn from the seed
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -109,12 +113,15 @@ def reconstruct(definition: TaskDefinition, plant, duration: float, seed: int = 
         if not isinstance(plant, CartPole):
             raise ValueError("x0 is required for systems other than the cart-pole")
         x0 = plant.hanging
+        rng = np.random.default_rng(seed)
+        x0[0] += rng.uniform(-cfg.start_spread, cfg.start_spread)
+    else:
+        rng = np.random.default_rng(seed)
     x0 = np.asarray(x0, float).copy()
     lim, bar = _limits_and_barriers(plant, space, cfg, bounds)
     n_steps = int(round(duration / cfg.dt))
     rows = n_steps * cfg.substeps
     N = max(1, int(round(cfg.horizon / cfg.dt)))
-    rng = np.random.default_rng(seed)
     U0 = np.zeros((N, plant.n_inputs))
     U0[: max(1, N // 4)] = rng.normal(0.0, cfg.explore, size=(1, plant.n_inputs))
     X = np.empty((rows + 1, plant.n_states))
@@ -127,10 +134,17 @@ def reconstruct(definition: TaskDefinition, plant, duration: float, seed: int = 
     spec = (feat_idx, np.asarray(space.lo, float), basis.L.copy(), np.asarray(space.periodic, np.bool_),
             per_dimension_inv_h(basis), basis.Lambda_k.copy(), np.asarray(definition.phi_k, float))
     barrier = (bar_idx, bar_lo, bar_hi, bar_w)
-    accepted = kernels.run_closed_loop(
-        kernels.SYSTEM_IDS[sys_name], plant.params, x0, n_steps, cfg.dt, cfg.substeps, max(1, cfg.replan_every), U0, lim,
-        spec, cfg.q, np.full(plant.n_inputs, cfg.R), barrier, cfg.gamma, cfg.beta, cfg.duration, cfg.omega,
-        cfg.max_backtracks, cfg.memory, cfg.q_per_horizon, X, U, eps)
+    if cfg.controller in ("sac+ilqr", "ilqr"):
+        from . import ilqr
+        accepted, _ = ilqr.run_closed_loop(
+            kernels.SYSTEM_IDS[sys_name], plant.params, x0, n_steps, cfg.dt, cfg.substeps, U0, lim, spec, cfg.q,
+            np.full(plant.n_inputs, cfg.R), barrier, cfg.gamma, cfg.beta, cfg.duration, cfg.omega,
+            cfg.max_backtracks, cfg.sac_every if cfg.controller == "sac+ilqr" else 0, cfg.ilqr_mu, np.array([1.0, 0.5, 0.25]), X, U, eps)
+    else:
+        accepted = kernels.run_closed_loop(
+            kernels.SYSTEM_IDS[sys_name], plant.params, x0, n_steps, cfg.dt, cfg.substeps, max(1, cfg.replan_every),
+            U0, lim, spec, cfg.q, np.full(plant.n_inputs, cfg.R), barrier, cfg.gamma, cfg.beta, cfg.duration,
+            cfg.omega, cfg.max_backtracks, cfg.memory, cfg.q_per_horizon, X, U, eps)
     t = np.arange(rows + 1) * (cfg.dt / cfg.substeps)
     u_rows = np.vstack([U, np.full((1, plant.n_inputs), np.nan)])
     input_names = ("u",) if plant.n_inputs == 1 else tuple(f"u_{n}" for n in names[: plant.n_inputs])

@@ -1,0 +1,439 @@
+"""Ergodic iLQR refinement of the SAC plan: one Newton-like pass over the whole horizon each cycle.
+
+SAC inserts one saturated action per cycle into a nominal plan that is otherwise zero, so a balance is
+a train of one-step bangs and a manoeuvre that first costs (tilt the pole to bring the cart back from
+the end of the track) is never found. Here, after SAC's cycle, the plan is refined by one iterative-LQR
+step on the same cost J = q epsilon + sum dt (u'Ru/2 + barrier): the ergodic term is linearised about
+the rollout (gradient dt sum_k w_k grad F_k, w_k = 2q Lambda_k (c_k - phi_k)/(t_i + T), as in the
+adjoint) with the positive part of its own curvature dt sum_k w_k Hess F_k as the state weight, the
+dynamics by their discrete Jacobians; the Riccati sweep gives feed-forward steps and feedback gains,
+and a backtracking forward pass with that feedback keeps the refined plan only if the cost falls.
+"""
+
+import numpy as np
+from numba import njit
+
+from .kernels import (_accumulate_F, _dfdx, _features_and_tables, _h, _limit, _rk4, _running_cost, rollout_cost,
+                      sac_plan, update_memory)
+
+
+@njit(cache=True, fastmath=True)
+def _contract_modes(w, cos_t, dsin_t, d2_t, mode, work):
+    """sum_k w_k prod_d T_d[k_d] with T_d the cosine (mode 0), first (1) or second (2) derivative table."""
+    n, K1 = cos_t.shape
+    size = w.shape[0]
+    src = w
+    for d in range(n - 1, -1, -1):
+        size //= K1
+        for r in range(size):
+            acc = 0.0
+            for k in range(K1):
+                if mode[d] == 0:
+                    t = cos_t[d, k]
+                elif mode[d] == 1:
+                    t = dsin_t[d, k]
+                else:
+                    t = d2_t[d, k]
+                acc += src[r * K1 + k] * t
+            work[r] = acc
+        src = work
+    return work[0]
+
+
+@njit(cache=True, fastmath=True)
+def _ergodic_grad_hess(x, spec, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, mode, work, H):
+    """Add dt * sum_k w_k grad F_k(x) to lx and the positive semidefinite part of dt * sum_k w_k Hess F_k to lxx."""
+    feat_idx = spec[0]
+    n, K1 = cos_t.shape
+    _features_and_tables(x, spec, z, dz, cos_t, dsin_t)
+    for i in range(n):
+        for k in range(K1):
+            d2_t[i, k] = -k * k * cos_t[i, k] * dz[i] * dz[i]
+    if n == 2:
+        # one pass over w: contract the last dimension with its three tables, then the first
+        g0 = 0.0
+        g1 = 0.0
+        h00 = 0.0
+        h01 = 0.0
+        h11 = 0.0
+        for a in range(K1):
+            s0 = 0.0
+            s1 = 0.0
+            s2 = 0.0
+            for k in range(K1):
+                wv = w[a * K1 + k]
+                s0 += wv * cos_t[1, k]
+                s1 += wv * dsin_t[1, k]
+                s2 += wv * d2_t[1, k]
+            g0 += dsin_t[0, a] * s0
+            g1 += cos_t[0, a] * s1
+            h00 += d2_t[0, a] * s0
+            h01 += dsin_t[0, a] * s1
+            h11 += cos_t[0, a] * s2
+        lx[feat_idx[0]] += dt * g0
+        lx[feat_idx[1]] += dt * g1
+        H[0, 0] = dt * h00
+        H[0, 1] = dt * h01
+        H[1, 0] = dt * h01
+        H[1, 1] = dt * h11
+    else:
+        _grad_hess_general(w, dt, feat_idx, cos_t, dsin_t, d2_t, mode, work, lx, H)
+    _add_psd_part(H, feat_idx, lxx)
+
+
+@njit(cache=True, fastmath=True)
+def _grad_hess_general(w, dt, feat_idx, cos_t, dsin_t, d2_t, mode, work, lx, H):
+    """Gradient and Hessian of dt sum_k w_k F_k by one contraction per entry (any feature dimension)."""
+    n = cos_t.shape[0]
+    for i in range(n):
+        for d in range(n):
+            mode[d] = 0
+        mode[i] = 1
+        lx[feat_idx[i]] += dt * _contract_modes(w, cos_t, dsin_t, d2_t, mode, work)
+        for j in range(i, n):
+            for d in range(n):
+                mode[d] = 0
+            if i == j:
+                mode[i] = 2
+            else:
+                mode[i] = 1
+                mode[j] = 1
+            H[i, j] = dt * _contract_modes(w, cos_t, dsin_t, d2_t, mode, work)
+            H[j, i] = H[i, j]
+
+
+@njit(cache=True, fastmath=True)
+def _add_psd_part(H, feat_idx, lxx):
+    """lxx[features] += the positive semidefinite part of the symmetric H (H is overwritten)."""
+    n = H.shape[0]
+    # positive semidefinite part: eigen-decompose (Jacobi sweeps; n is the small feature dimension)
+    V = np.eye(n)
+    for _ in range(8):
+        off = 0.0
+        for p_ in range(n):
+            for q_ in range(p_ + 1, n):
+                off += H[p_, q_] * H[p_, q_]
+        if off < 1e-30:
+            break
+        for p_ in range(n):
+            for q_ in range(p_ + 1, n):
+                if abs(H[p_, q_]) < 1e-300:
+                    continue
+                theta = 0.5 * np.arctan2(2.0 * H[p_, q_], H[q_, q_] - H[p_, p_])
+                c = np.cos(theta)
+                s = np.sin(theta)
+                for r in range(n):
+                    hp = H[r, p_]
+                    hq = H[r, q_]
+                    H[r, p_] = c * hp - s * hq
+                    H[r, q_] = s * hp + c * hq
+                for r in range(n):
+                    hp = H[p_, r]
+                    hq = H[q_, r]
+                    H[p_, r] = c * hp - s * hq
+                    H[q_, r] = s * hp + c * hq
+                for r in range(n):
+                    vp = V[r, p_]
+                    vq = V[r, q_]
+                    V[r, p_] = c * vp - s * vq
+                    V[r, q_] = s * vp + c * vq
+    for i in range(n):
+        for j in range(n):
+            acc = 0.0
+            for e in range(n):
+                if H[e, e] > 0.0:
+                    acc += V[i, e] * H[e, e] * V[j, e]
+            lxx[feat_idx[i], feat_idx[j]] += acc
+
+
+@njit(cache=True, fastmath=True)
+def _discrete_jacobians(sys_id, x, u, p, dt, A, B, fx, hm):
+    """x_{j+1} ~ A dx + B du for one step dt: second-order expansion I + dt fx + dt^2 fx^2 / 2, (dt + dt^2 fx / 2) h."""
+    ns = x.shape[0]
+    m = u.shape[0]
+    _dfdx(sys_id, x, u, p, fx)
+    _h(sys_id, x, p, hm)
+    for i in range(ns):
+        for j in range(ns):
+            acc = 0.0
+            for r in range(ns):
+                acc += fx[i, r] * fx[r, j]
+            A[i, j] = (1.0 if i == j else 0.0) + dt * fx[i, j] + 0.5 * dt * dt * acc
+        for j in range(m):
+            acc = 0.0
+            for r in range(ns):
+                acc += fx[i, r] * hm[r, j]
+            B[i, j] = dt * hm[i, j] + 0.5 * dt * dt * acc
+
+
+@njit(cache=True, fastmath=True)
+def _solve_spd(M, b, out):
+    """out = M^-1 b for a small symmetric positive definite M (Cholesky); b may have several columns."""
+    m = M.shape[0]
+    Lc = np.zeros((m, m))
+    for i in range(m):
+        for j in range(i + 1):
+            acc = M[i, j]
+            for r in range(j):
+                acc -= Lc[i, r] * Lc[j, r]
+            if i == j:
+                Lc[i, i] = np.sqrt(max(acc, 1e-300))
+            else:
+                Lc[i, j] = acc / Lc[j, j]
+    for c in range(b.shape[1]):
+        y = np.empty(m)
+        for i in range(m):
+            acc = b[i, c]
+            for r in range(i):
+                acc -= Lc[i, r] * y[r]
+            y[i] = acc / Lc[i, i]
+        for i in range(m - 1, -1, -1):
+            acc = y[i]
+            for r in range(i + 1, m):
+                acc -= Lc[r, i] * out[r, c]
+            out[i, c] = acc / Lc[i, i]
+
+
+@njit(cache=True, fastmath=True)
+def _forward(sys_id, p, x0, U, X, kff, Kfb, alpha, dt, lim, spec, c_past, t_past, q, R, barrier, Xn, Un):
+    """Roll out u_j = U_j + alpha k_j + K_j (x_j - X_j) (limited) from x0; return J as rollout_cost does."""
+    N, m = U.shape
+    ns = x0.shape[0]
+    n, K1 = spec[4].shape
+    M = spec[5].shape[0]
+    cos_t = np.empty((n, K1))
+    dsin_t = np.empty((n, K1))
+    work = np.empty(M)
+    z = np.empty(n)
+    dz = np.empty(n)
+    k1 = np.empty(ns)
+    k2 = np.empty(ns)
+    k3 = np.empty(ns)
+    k4 = np.empty(ns)
+    tmp = np.empty(ns)
+    ua = np.empty(m)
+    uc = np.empty(m)
+    ck = np.zeros(M)
+    bar_idx, bar_lo, bar_hi, bar_w = barrier
+    Jr = 0.0
+    Xn[0, :] = x0
+    for j in range(N):
+        for i in range(m):
+            acc = U[j, i] + alpha * kff[j, i]
+            for r in range(ns):
+                acc += Kfb[j, i, r] * (Xn[j, r] - X[j, r])
+            uc[i] = acc
+        _limit(Xn[j], uc, lim, dt, ua)
+        Un[j, :] = ua
+        Jr += dt * _running_cost(Xn[j], ua, R, bar_idx, bar_lo, bar_hi, bar_w)
+        _rk4(sys_id, Xn[j], ua, p, dt, Xn[j + 1], k1, k2, k3, k4, tmp)
+        _features_and_tables(Xn[j + 1], spec, z, dz, cos_t, dsin_t)
+        _accumulate_F(cos_t, dt, work, ck)
+    Lam = spec[5]
+    phi = spec[6]
+    total = t_past + N * dt
+    eps = 0.0
+    for r in range(M):
+        d = (t_past * c_past[r] + ck[r]) / total - phi[r]
+        eps += Lam[r] * d * d
+    return q * eps + Jr
+
+
+@njit(cache=True, fastmath=True)
+def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, mu, alphas, K0):
+    """One ergodic iLQR step on the plan U (in place; U becomes the limited, refined commands).
+
+    Returns (J before, J after, accepted); K0 receives the feedback gain of the first step (m x ns).
+    """
+    N, m = U.shape
+    ns = x0.shape[0]
+    feat_idx = spec[0]
+    n, K1 = spec[4].shape
+    Lam = spec[5]
+    phi = spec[6]
+    M = Lam.shape[0]
+    X = np.empty((N + 1, ns))
+    Uact = np.empty((N, m))
+    ckp = np.zeros((N + 1, M))
+    Jp = np.zeros(N + 1)
+    X[0, :] = x0
+    J0 = rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, 0, X, Uact, ckp, Jp)
+    total = t_past + N * dt
+    w = np.empty(M)
+    for r in range(M):
+        w[r] = 2.0 * q * Lam[r] * ((t_past * c_past[r] + ckp[N, r]) / total - phi[r]) / total
+    bar_idx, bar_lo, bar_hi, bar_w = barrier
+    cos_t = np.empty((n, K1))
+    dsin_t = np.empty((n, K1))
+    d2_t = np.empty((n, K1))
+    mode = np.zeros(n, np.int64)
+    work = np.empty(M)
+    z = np.empty(n)
+    dz = np.empty(n)
+    H = np.empty((n, n))
+    Vx = np.zeros(ns)
+    Vxx = np.zeros((ns, ns))
+    _ergodic_grad_hess(X[N], spec, w, dt, Vx, Vxx, z, dz, cos_t, dsin_t, d2_t, mode, work, H)
+    A = np.empty((ns, ns))
+    B = np.empty((ns, m))
+    fx = np.empty((ns, ns))
+    hm = np.empty((ns, m))
+    lx = np.empty(ns)
+    lxx = np.empty((ns, ns))
+    Qx = np.empty(ns)
+    Qu = np.empty((m, 1))
+    Qxx = np.empty((ns, ns))
+    Quu = np.empty((m, m))
+    Qux = np.empty((m, ns))
+    VA = np.empty((ns, ns))
+    VB = np.empty((ns, m))
+    kj = np.empty((m, 1))
+    Kj = np.empty((m, ns))
+    kff = np.empty((N, m))
+    Kfb = np.empty((N, m, ns))
+    for j in range(N - 1, -1, -1):
+        x = X[j]
+        for i in range(ns):
+            lx[i] = 0.0
+            for r in range(ns):
+                lxx[i, r] = 0.0
+        if j > 0:
+            _ergodic_grad_hess(x, spec, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, mode, work, H)
+        for b in range(bar_idx.shape[0]):
+            s = x[bar_idx[b]]
+            ib = bar_idx[b]
+            if s > bar_hi[b]:
+                lx[ib] += dt * 2.0 * bar_w[b] * (s - bar_hi[b])
+                lxx[ib, ib] += dt * 2.0 * bar_w[b]
+            elif s < bar_lo[b]:
+                lx[ib] -= dt * 2.0 * bar_w[b] * (bar_lo[b] - s)
+                lxx[ib, ib] += dt * 2.0 * bar_w[b]
+        _discrete_jacobians(sys_id, x, Uact[j], p, dt, A, B, fx, hm)
+        for i in range(ns):
+            for c in range(ns):
+                acc = 0.0
+                for r in range(ns):
+                    acc += Vxx[i, r] * A[r, c]
+                VA[i, c] = acc
+            for c in range(m):
+                acc = 0.0
+                for r in range(ns):
+                    acc += Vxx[i, r] * B[r, c]
+                VB[i, c] = acc
+        for i in range(ns):
+            acc = lx[i]
+            for r in range(ns):
+                acc += A[r, i] * Vx[r]
+            Qx[i] = acc
+            for c in range(ns):
+                acc = lxx[i, c]
+                for r in range(ns):
+                    acc += A[r, i] * VA[r, c]
+                Qxx[i, c] = acc
+        for i in range(m):
+            acc = dt * R[i] * Uact[j, i]
+            for r in range(ns):
+                acc += B[r, i] * Vx[r]
+            Qu[i, 0] = acc
+            for c in range(m):
+                acc = (dt * R[i] + mu) if i == c else 0.0
+                for r in range(ns):
+                    acc += B[r, i] * VB[r, c]
+                Quu[i, c] = acc
+            for c in range(ns):
+                acc = 0.0
+                for r in range(ns):
+                    acc += B[r, i] * VA[r, c]
+                Qux[i, c] = acc
+        _solve_spd(Quu, Qu, kj)
+        _solve_spd(Quu, Qux, Kj)
+        for i in range(m):
+            kff[j, i] = -kj[i, 0]
+            for c in range(ns):
+                Kfb[j, i, c] = -Kj[i, c]
+        # V_x = Q_x - Qux' k ;  V_xx = Q_xx - Qux' Quu^-1 Qux   (with k = Quu^-1 Qu, K = Quu^-1 Qux)
+        for i in range(ns):
+            acc = Qx[i]
+            for r in range(m):
+                acc -= Qux[r, i] * kj[r, 0]
+            Vx[i] = acc
+            for c in range(ns):
+                acc = Qxx[i, c]
+                for r in range(m):
+                    acc -= Qux[r, i] * Kj[r, c]
+                Vxx[i, c] = acc
+        for i in range(ns):
+            for c in range(i + 1, ns):
+                s = 0.5 * (Vxx[i, c] + Vxx[c, i])
+                Vxx[i, c] = s
+                Vxx[c, i] = s
+    for i in range(m):
+        for c in range(ns):
+            K0[i, c] = Kfb[0, i, c]
+    Xn = np.empty((N + 1, ns))
+    Un = np.empty((N, m))
+    for a in range(alphas.shape[0]):
+        J = _forward(sys_id, p, x0, Uact, X, kff, Kfb, alphas[a], dt, lim, spec, c_past, t_past, q, R, barrier,
+                     Xn, Un)
+        if J < J0:
+            U[:, :] = Un
+            return J0, J, True
+    U[:, :] = Uact
+    return J0, J0, False
+
+
+@njit(cache=True, fastmath=True)
+def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, U0, lim, spec, q, R, barrier, gamma, beta, lam0, omega,
+                    max_backtracks, sac_every, mu, alphas, X_out, U_out, eps_out):
+    """Receding-horizon ergodic control: SAC's cycle every `sac_every` control steps (0: never), then one iLQR step.
+
+    Memory and q per horizon as in kernels.run_closed_loop; the command is held over `substeps` plant
+    RK4 steps of dt/substeps (one output row each). Returns (accepted SAC actions, accepted iLQR steps).
+    """
+    ns = x0.shape[0]
+    N, m = U0.shape
+    Lam = spec[5]
+    phi = spec[6]
+    M = Lam.shape[0]
+    U = U0.copy()
+    c_past = np.zeros(M)
+    t_past = 0.0
+    k1 = np.empty(ns)
+    k2 = np.empty(ns)
+    k3 = np.empty(ns)
+    k4 = np.empty(ns)
+    tmp = np.empty(ns)
+    ua = np.empty(m)
+    K0 = np.zeros((m, ns))
+    n_sac = 0
+    n_ilqr = 0
+    T = N * dt
+    X_out[0, :] = x0
+    for step in range(n_steps):
+        x = X_out[step * substeps]
+        scale = (t_past + T) / T
+        if sac_every > 0 and step % sac_every == 0:
+            _, _, ok = sac_plan(sys_id, p, x, U, dt, lim, spec, c_past, t_past, q * scale, R, barrier, gamma, beta,
+                                lam0, omega, max_backtracks)
+            if ok:
+                n_sac += 1
+        _, _, ok = ilqr_refine(sys_id, p, x, U, dt, lim, spec, c_past, t_past, q * scale, R, barrier, mu, alphas, K0)
+        if ok:
+            n_ilqr += 1
+        _limit(x, U[0], lim, dt, ua)
+        h = dt / substeps
+        for sub in range(substeps):
+            row = step * substeps + sub
+            U_out[row, :] = ua
+            _rk4(sys_id, X_out[row], ua, p, h, X_out[row + 1], k1, k2, k3, k4, tmp)
+            update_memory(X_out[row + 1], spec, c_past, t_past, h)
+            t_past += h
+            eps = 0.0
+            for r in range(M):
+                d = c_past[r] - phi[r]
+                eps += Lam[r] * d * d
+            eps_out[row] = eps
+        for j in range(N - 1):
+            U[j, :] = U[j + 1, :]
+        U[N - 1, :] = 0.0
+    return n_sac, n_ilqr
