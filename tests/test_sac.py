@@ -20,7 +20,7 @@ def upright_run():
 def test_upright_inverts_for_20_s_and_stays_on_the_track(upright_run):
     plant, run = upright_run
     traj = run.trajectory
-    assert np.allclose(traj.states[0], [np.pi, 0, 0, 0])
+    assert np.allclose(traj.states[0], [np.pi, 0, 0, 0], atol=0.01)  # the seeded hanging start
     assert traj.t[-1] == pytest.approx(30.0)
     assert success_time(traj) >= 20.0
     assert np.abs(traj.column("x")).max() <= plant.track_half_length
@@ -143,3 +143,105 @@ def test_definition_from_three_expert_demos_inverts_on_the_track():
     run = reconstruct(definition, plant, 30.0, seed=0).trajectory
     assert success_time(run) >= 20.0
     assert np.abs(run.column("x")).max() <= plant.track_half_length
+
+
+# --- catch and hold (sac+ilqr, the cart-pole default) and seeds that are replicates -------------------------
+
+
+def longest_stay(traj) -> float:
+    """Longest unbroken time inside the success set (s)."""
+    from ergimit.evaluation import inside_success
+
+    inside = inside_success(traj.column("theta"), traj.column("theta_dot"))[:-1]
+    best = run = 0.0
+    for dt, ok in zip(np.diff(traj.t), inside):
+        run = run + dt if ok else 0.0
+        best = max(best, run)
+    return best
+
+
+def test_upright_holds_without_chatter_and_away_from_the_track_end():
+    """Every seed 0-4: >= 25 s inside of 30 s, one unbroken stay >= 24 s, the cart within 4 m >= 95 % of the run."""
+    plant = load_plant()
+    for seed in range(5):
+        traj = reconstruct(upright(), plant, 30.0, seed=seed).trajectory
+        assert success_time(traj) >= 25.0, seed
+        assert longest_stay(traj) >= 24.0, seed
+        assert np.mean(np.abs(traj.column("x")) <= 4.0) >= 0.95, seed
+
+
+def test_seeds_are_replicates_not_copies(tmp_path):
+    """The seed draws the hanging start theta = pi + U(-0.01, 0.01): distinct seeds, distinct runs; same seed, same bytes."""
+    plant = load_plant()
+    runs = {s: reconstruct(upright(), plant, 5.0, seed=s).trajectory for s in (0, 1, 2)}
+    starts = [runs[s].states[0, 0] - np.pi for s in runs]
+    assert len(set(starts)) == 3 and all(0 < abs(d) <= 0.01 for d in starts)
+    assert np.allclose([r.states[0, 1:] for r in runs.values()], 0.0)
+    for a, b in ((0, 1), (0, 2), (1, 2)):
+        assert np.abs(runs[a].states - runs[b].states).max() > 1e-3
+    write_trajectory(tmp_path / "a.csv", runs[1])
+    write_trajectory(tmp_path / "b.csv", reconstruct(upright(), plant, 5.0, seed=1).trajectory)
+    assert (tmp_path / "a.csv").read_bytes() == (tmp_path / "b.csv").read_bytes()
+
+
+def test_an_explicit_start_is_used_as_given():
+    plant = load_plant()
+    x0 = np.array([np.pi, 0.0, 0.0, 0.0])
+    for seed in (0, 1):
+        assert np.array_equal(reconstruct(upright(), plant, 0.2, seed=seed, x0=x0).trajectory.states[0], x0)
+
+
+def _spec(definition):
+    from ergimit.control.sac import per_dimension_inv_h
+
+    b = definition.basis
+    return (np.array([0, 1]), np.asarray(definition.space.lo, float), b.L.copy(), np.array([True, False]),
+            per_dimension_inv_h(b), b.Lambda_k.copy(), definition.phi_k.copy())
+
+
+def test_ilqr_ergodic_gradient_and_curvature_match_finite_differences():
+    """dt sum_k w_k grad F_k and the positive semidefinite part of dt sum_k w_k Hess F_k, against the basis."""
+    from ergimit.control import ilqr
+
+    d = upright()
+    b = d.basis
+    w = np.random.default_rng(1).normal(size=b.k.shape[0])
+    n, K1, M = 2, b.K + 1, b.k.shape[0]
+
+    def value(x):
+        return float(b.F_k(np.array([[(x[0] + np.pi) % (2 * np.pi) - np.pi, x[1]]]))[0] @ w)
+
+    for x in (np.array([0.3, 1.2, 0.7, 0.0]), np.array([-2.0, -4.0, 0.0, 1.0])):
+        lx, lxx = np.zeros(4), np.zeros((4, 4))
+        ilqr._ergodic_grad_hess(x, _spec(d), w, 0.5, lx, lxx, np.empty(n), np.empty(n), np.empty((n, K1)),
+                                np.empty((n, K1)), np.empty((n, K1)), np.zeros(n, np.int64), np.empty(M),
+                                np.empty((n, n)))
+        e, E = 1e-4, np.eye(4)
+        grad = [(value(x + e * E[i]) - value(x - e * E[i])) / (2 * e) for i in range(2)]
+        hess = np.array([[(value(x + e * E[i] + e * E[j]) - value(x + e * E[i] - e * E[j]) - value(x - e * E[i] + e * E[j])
+                           + value(x - e * E[i] - e * E[j])) / (4 * e * e) for j in range(2)] for i in range(2)])
+        ev, V = np.linalg.eigh(hess)
+        assert lx[:2] == pytest.approx(0.5 * np.array(grad), rel=1e-4)
+        assert np.allclose(lxx[:2, :2], 0.5 * V @ np.diag(np.maximum(ev, 0)) @ V.T, rtol=1e-3, atol=1e-6)
+        assert np.all(lx[2:] == 0) and np.all(lxx[2:] == 0) and np.all(lxx[:, 2:] == 0)
+
+
+def test_ilqr_step_lowers_the_horizon_cost_or_keeps_the_plan():
+    """One iLQR step from a poor plan near the upright returns a plan whose rollout costs less (never more)."""
+    from ergimit.control import ilqr, kernels
+
+    plant, d = load_plant(), upright()
+    spec = _spec(d)
+    lim = np.array([[2, 3, -4.95, 4.95, 7.0, 20.0]])
+    barrier = (np.array([2]), np.array([-1.5]), np.array([1.5]), np.array([5.0]))
+    R, N, dt = np.array([0.01]), 60, 1 / 30
+    c_past = d.basis.c_k(np.linspace(0, 5, 50), np.zeros((50, 2)))
+    for x0 in (np.array([0.2, 0.3, 3.0, 0.5]), np.array([-0.1, -0.5, 0.0, -1.0])):
+        U = np.zeros((N, 1))
+        J0, J, ok = ilqr.ilqr_refine(0, plant.params, x0, U, dt, lim, spec, c_past, 5.0, 1e5, R, barrier, 1e-3,
+                                     np.array([1.0, 0.5, 0.25]), np.zeros((1, 4)))
+        X = np.empty((N + 1, 4)); X[0] = x0
+        again = kernels.rollout_cost(0, plant.params, U, dt, lim, spec, c_past, 5.0, 1e5, R, barrier, 0, X,
+                                     np.empty((N, 1)), np.zeros((N + 1, d.basis.k.shape[0])), np.zeros(N + 1))
+        assert ok and J < J0
+        assert again == pytest.approx(J, rel=1e-9)

@@ -40,7 +40,8 @@ from .tasks import TaskLayout
 DEFINITIONS = ("posonly", "negonly", "posneg")
 POSNEG_POSITIVES = {"reaching": 13, "cleaning": 3}  # positives in the paper's posneg definitions
 CONTACT_REACH = 0.035  # m: the fingers can touch an obstacle when the grasp point is this close to its side
-ARM_SAC = SACConfig(q=1.0e3, R=0.01, horizon=1.0, dt=0.05, substeps=1, barrier_weight=100.0, explore=0.05)
+ARM_SAC = SACConfig(q=1.0e3, R=0.01, horizon=1.0, dt=0.05, substeps=1, barrier_weight=100.0, explore=0.05,
+                    controller="sac")  # the arm keeps pure SAC (the iLQR refinement was chosen on the cart-pole)
 
 
 @dataclass(frozen=True)
