@@ -5,7 +5,10 @@ def add_arguments(p):
     p.add_argument("task", metavar="TASK.json", help="a task definition file, or 'upright' for the true cart-pole task")
     p.add_argument("--plant", default=None, metavar="PLANT.yaml", help="plant parameters (default: the study's cart-pole)")
     p.add_argument("--duration", type=float, default=30.0, help="seconds to run (default 30)")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=0,
+                   help="draws the hanging start theta = pi + U(-0.01, 0.01) rad and the first nominal push")
+    p.add_argument("--controller", choices=("sac", "sac+ilqr"), default=None,
+                   help="ergodic SAC alone, or each plan refined by an ergodic iLQR step (default sac+ilqr)")
     p.add_argument("--out", required=True, metavar="RUN.csv")
     for name, kind in (("q", float), ("R", float), ("horizon", float), ("dt", float), ("replan-every", int)):
         p.add_argument(f"--{name}", type=kind, default=None, help="ergodic SAC parameter (see docs/engine.md)")
@@ -26,7 +29,10 @@ def run(args) -> int:
     space = cartpole_features()
     definition = upright(space) if args.task == "upright" else TaskDefinition.load(args.task, expect=space)
     cfg = with_overrides(SACConfig(), q=args.q, R=args.R, horizon=args.horizon, dt=args.dt,
-                         replan_every=args.replan_every)
+                         replan_every=args.replan_every, controller=args.controller)
+    if cfg.controller == "sac+ilqr" and cfg.replan_every != 1:
+        raise InputError(f"--replan-every {cfg.replan_every}: the sac+ilqr controller plans every step; "
+                         f"use --controller sac to plan less often.")
     result = reconstruct(definition, plant, args.duration, seed=args.seed, config=cfg)
     write_trajectory(args.out, result.trajectory)
     print(f"wrote {args.out}: {len(result.trajectory.t)} rows, {result.accepted_actions} SAC actions")

@@ -11,7 +11,8 @@ from __future__ import annotations
 def add_arguments(p) -> None:
     p.add_argument("definitions", nargs="+", metavar="DEF.json", help="task definitions; the file stem names each")
     p.add_argument("--study", required=True, metavar="STUDY", help="study folder whose plant (study.yaml) is used")
-    p.add_argument("--seeds", type=int, nargs="+", required=True, help="controller seeds")
+    p.add_argument("--seeds", type=int, nargs="+", required=True,
+                   help="seeds; each draws its own hanging start theta = pi + U(-0.01, 0.01) rad (replicates)")
     p.add_argument("--duration", type=float, default=30.0, help="seconds to run (default 30)")
     p.add_argument("--sac", nargs="*", default=[], metavar="NAME=VALUE",
                    help="ergodic SAC parameters to override (fields of ergimit.control.sac.SACConfig)")
@@ -22,7 +23,7 @@ def sac_config(overrides: list[str]):
     """SACConfig with NAME=VALUE overrides, each checked against the config's fields and types."""
     from dataclasses import fields
 
-    from ..control.sac import SACConfig
+    from ..control.sac import CONTROLLERS, SACConfig
     from ..errors import InputError
 
     types = {f.name: type(getattr(SACConfig(), f.name)) for f in fields(SACConfig)}
@@ -36,6 +37,8 @@ def sac_config(overrides: list[str]):
             values[name] = (text.lower() in ("1", "true", "yes")) if kind is bool else kind(float(text) if kind is int else text)
         except ValueError:
             raise InputError(f"--sac {item!r}: {text!r} is not a {kind.__name__}.") from None
+    if values.get("controller", CONTROLLERS[0]) not in CONTROLLERS:
+        raise InputError(f"--sac controller={values['controller']}: expected one of {', '.join(CONTROLLERS)}.")
     return SACConfig(**values)
 
 

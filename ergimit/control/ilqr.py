@@ -384,10 +384,10 @@ def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, 
 
 @njit(cache=True, fastmath=True)
 def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, U0, lim, spec, q, R, barrier, gamma, beta, lam0, omega,
-                    max_backtracks, sac_every, mu, alphas, X_out, U_out, eps_out):
+                    max_backtracks, sac_every, mu, alphas, memory, q_per_horizon, X_out, U_out, eps_out):
     """Receding-horizon ergodic control: SAC's cycle every `sac_every` control steps (0: never), then one iLQR step.
 
-    Memory and q per horizon as in kernels.run_closed_loop; the command is held over `substeps` plant
+    Memory and q per horizon as in kernels.run_closed_loop (both options honoured); the command is held over `substeps` plant
     RK4 steps of dt/substeps (one output row each). Returns (accepted SAC actions, accepted iLQR steps).
     """
     ns = x0.shape[0]
@@ -411,13 +411,14 @@ def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, U0, lim, spec, q, R, b
     X_out[0, :] = x0
     for step in range(n_steps):
         x = X_out[step * substeps]
-        scale = (t_past + T) / T
+        tp = t_past if memory else 0.0
+        scale = (tp + T) / T if q_per_horizon else 1.0
         if sac_every > 0 and step % sac_every == 0:
-            _, _, ok = sac_plan(sys_id, p, x, U, dt, lim, spec, c_past, t_past, q * scale, R, barrier, gamma, beta,
+            _, _, ok = sac_plan(sys_id, p, x, U, dt, lim, spec, c_past, tp, q * scale, R, barrier, gamma, beta,
                                 lam0, omega, max_backtracks)
             if ok:
                 n_sac += 1
-        _, _, ok = ilqr_refine(sys_id, p, x, U, dt, lim, spec, c_past, t_past, q * scale, R, barrier, mu, alphas, K0)
+        _, _, ok = ilqr_refine(sys_id, p, x, U, dt, lim, spec, c_past, tp, q * scale, R, barrier, mu, alphas, K0)
         if ok:
             n_ilqr += 1
         _limit(x, U[0], lim, dt, ua)

@@ -6,6 +6,8 @@ out, sweep the adjoint back (ergodic part divided by t_i + T), find the SAC acti
 u2* = (Lambda + R)^-1 (Lambda u1 + h'rho alpha_d), pick its time by min ||u2*|| + dJ/dlambda + tau^beta,
 and backtrack its duration until the cost really falls (else apply nothing). Limits are met by the
 commands: acceleration, speed after one step, and braking room before the track or box edge.
+With controller "sac+ilqr" (the cart-pole default) every plan is then refined by one ergodic iLQR step
+(`ergimit.control.ilqr`), whose feedback holds the balance SAC's one-step bangs could not.
 """
 
 from __future__ import annotations
@@ -18,6 +20,9 @@ from ..definitions import TaskDefinition
 from ..systems import CartPole, DoubleIntegrator
 from ..trajectories import Trajectory
 from . import kernels
+
+
+CONTROLLERS = ("sac", "sac+ilqr")
 
 
 @dataclass(frozen=True)
@@ -40,9 +45,9 @@ class SACConfig:
     q_per_horizon: bool = True     # scale q by (t_i + T) / T: constant authority as memory grows
     explore: float = 1.0           # std of the seeded initial nominal control (breaks symmetry)
     track_soft_margin: float = 3.5  # m (cart-pole): the barrier starts this far inside the track end
-    controller: str = "sac+ilqr"   # "sac", or "sac+ilqr": each SAC cycle followed by an ergodic iLQR step
-    ilqr_mu: float = 1e-3          # iLQR: regularisation added to the control Hessian
-    sac_every: int = 2             # sac+ilqr: SAC's action search every this many control steps
+    controller: str = "sac+ilqr"   # "sac", or "sac+ilqr": every control step an ergodic iLQR step on SAC's plan
+    sac_every: int = 2             # sac+ilqr: SAC's action search every this many control steps (0: never)
+    ilqr_mu: float = 1e-3          # sac+ilqr: regularisation added to the iLQR control Hessian
     start_spread: float = 0.01     # rad (cart-pole): the hanging start's theta is pi + U(-s, s), drawn from the seed
 
     def to_dict(self) -> dict:
@@ -97,9 +102,14 @@ def reconstruct(definition: TaskDefinition, plant, duration: float, seed: int = 
     """Run ergodic SAC on `plant` for `duration` s from x0 (default: the cart-pole hanging at rest).
 
     `bounds` (double integrator): per-position (lo, hi) box the commands keep the robot inside
-    (default: the definition's domain). The seed draws the initial nominal control.
+    (default: the definition's domain). The seed draws the hanging start's theta = pi + U(-s, s),
+    s = config.start_spread (only when x0 is not given), and the initial nominal control.
     """
     cfg = config or SACConfig()
+    if cfg.controller not in CONTROLLERS:
+        raise ValueError(f"unknown controller {cfg.controller!r}; known: {', '.join(CONTROLLERS)}")
+    if cfg.controller == "sac+ilqr" and (cfg.replan_every != 1 or cfg.sac_every < 0):
+        raise ValueError("sac+ilqr plans every control step (replan_every = 1) with sac_every >= 0")
     space = definition.space
     basis = definition.basis
     sys_name = "cartpole" if isinstance(plant, CartPole) else "double_integrator"
@@ -134,12 +144,13 @@ def reconstruct(definition: TaskDefinition, plant, duration: float, seed: int = 
     spec = (feat_idx, np.asarray(space.lo, float), basis.L.copy(), np.asarray(space.periodic, np.bool_),
             per_dimension_inv_h(basis), basis.Lambda_k.copy(), np.asarray(definition.phi_k, float))
     barrier = (bar_idx, bar_lo, bar_hi, bar_w)
-    if cfg.controller in ("sac+ilqr", "ilqr"):
+    if cfg.controller == "sac+ilqr":
         from . import ilqr
         accepted, _ = ilqr.run_closed_loop(
             kernels.SYSTEM_IDS[sys_name], plant.params, x0, n_steps, cfg.dt, cfg.substeps, U0, lim, spec, cfg.q,
             np.full(plant.n_inputs, cfg.R), barrier, cfg.gamma, cfg.beta, cfg.duration, cfg.omega,
-            cfg.max_backtracks, cfg.sac_every if cfg.controller == "sac+ilqr" else 0, cfg.ilqr_mu, np.array([1.0, 0.5, 0.25]), X, U, eps)
+            cfg.max_backtracks, cfg.sac_every, cfg.ilqr_mu, np.array([1.0, 0.5, 0.25]), cfg.memory,
+            cfg.q_per_horizon, X, U, eps)
     else:
         accepted = kernels.run_closed_loop(
             kernels.SYSTEM_IDS[sys_name], plant.params, x0, n_steps, cfg.dt, cfg.substeps, max(1, cfg.replan_every),
