@@ -103,6 +103,10 @@ properties:
           q_per_horizon: {type: boolean}
           explore: {type: number, minimum: 0}
           track_soft_margin: {type: number, minimum: 0}
+          controller: {type: string, enum: [sac, sac+ilqr], description: "ergodic SAC alone, or each plan refined by an ergodic iLQR step"}
+          sac_every: {type: integer, minimum: 0, description: "sac+ilqr: SAC's action search every this many control steps"}
+          ilqr_mu: {type: number, minimum: 0}
+          start_spread: {type: number, minimum: 0, description: "rad: each seed starts at theta = pi + U(-s, s)"}
   sweep:
     description: a parameter sweep (rule sweep); table null runs none
     type: object
