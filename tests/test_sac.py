@@ -142,7 +142,9 @@ def test_definition_from_three_expert_demos_inverts_on_the_track():
     definition = learn(cartpole_features(), demos)
     run = reconstruct(definition, plant, 30.0, seed=0).trajectory
     assert success_time(run) >= 20.0
+    assert longest_stay(run) >= 18.0
     assert np.abs(run.column("x")).max() <= plant.track_half_length
+    assert np.mean(np.abs(run.column("x")) <= 4.0) >= 0.95
 
 
 # --- catch and hold (sac+ilqr, the cart-pole default) and seeds that are replicates -------------------------
@@ -171,7 +173,9 @@ def test_upright_holds_without_chatter_and_away_from_the_track_end():
 
 
 def test_seeds_are_replicates_not_copies(tmp_path):
-    """The seed draws the hanging start theta = pi + U(-0.01, 0.01): distinct seeds, distinct runs; same seed, same bytes."""
+    """The seed draws the hanging start theta = pi + U(-0.01, 0.01).
+
+    Distinct seeds give distinct runs; the same seed gives the same bytes."""
     plant = load_plant()
     runs = {s: reconstruct(upright(), plant, 5.0, seed=s).trajectory for s in (0, 1, 2)}
     starts = [runs[s].states[0, 0] - np.pi for s in runs]
@@ -218,8 +222,9 @@ def test_ilqr_ergodic_gradient_and_curvature_match_finite_differences():
                                 np.empty((n, n)))
         e, E = 1e-4, np.eye(4)
         grad = [(value(x + e * E[i]) - value(x - e * E[i])) / (2 * e) for i in range(2)]
-        hess = np.array([[(value(x + e * E[i] + e * E[j]) - value(x + e * E[i] - e * E[j]) - value(x - e * E[i] + e * E[j])
-                           + value(x - e * E[i] - e * E[j])) / (4 * e * e) for j in range(2)] for i in range(2)])
+        hess = np.array([[(value(x + e * E[i] + e * E[j]) - value(x + e * E[i] - e * E[j])
+                           - value(x - e * E[i] + e * E[j]) + value(x - e * E[i] - e * E[j])) / (4 * e * e)
+                          for j in range(2)] for i in range(2)])
         ev, V = np.linalg.eigh(hess)
         assert lx[:2] == pytest.approx(0.5 * np.array(grad), rel=1e-4)
         assert np.allclose(lxx[:2, :2], 0.5 * V @ np.diag(np.maximum(ev, 0)) @ V.T, rtol=1e-3, atol=1e-6)
@@ -239,7 +244,7 @@ def test_ilqr_step_lowers_the_horizon_cost_or_keeps_the_plan():
     for x0 in (np.array([0.2, 0.3, 3.0, 0.5]), np.array([-0.1, -0.5, 0.0, -1.0])):
         U = np.zeros((N, 1))
         J0, J, ok = ilqr.ilqr_refine(0, plant.params, x0, U, dt, lim, spec, c_past, 5.0, 1e5, R, barrier, 1e-3,
-                                     np.array([1.0, 0.5, 0.25]), np.zeros((1, 4)))
+                                     np.array([1.0, 0.5, 0.25]))
         X = np.empty((N + 1, 4)); X[0] = x0
         again = kernels.rollout_cost(0, plant.params, U, dt, lim, spec, c_past, 5.0, 1e5, R, barrier, 0, X,
                                      np.empty((N, 1)), np.zeros((N + 1, d.basis.k.shape[0])), np.zeros(N + 1))

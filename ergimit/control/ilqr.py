@@ -240,10 +240,10 @@ def _forward(sys_id, p, x0, U, X, kff, Kfb, alpha, dt, lim, spec, c_past, t_past
 
 
 @njit(cache=True, fastmath=True)
-def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, mu, alphas, K0):
+def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, mu, alphas):
     """One ergodic iLQR step on the plan U (in place; U becomes the limited, refined commands).
 
-    Returns (J before, J after, accepted); K0 receives the feedback gain of the first step (m x ns).
+    Returns (J before, J after, accepted).
     """
     N, m = U.shape
     ns = x0.shape[0]
@@ -367,9 +367,6 @@ def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, 
                 s = 0.5 * (Vxx[i, c] + Vxx[c, i])
                 Vxx[i, c] = s
                 Vxx[c, i] = s
-    for i in range(m):
-        for c in range(ns):
-            K0[i, c] = Kfb[0, i, c]
     Xn = np.empty((N + 1, ns))
     Un = np.empty((N, m))
     for a in range(alphas.shape[0]):
@@ -387,7 +384,7 @@ def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, U0, lim, spec, q, R, b
                     max_backtracks, sac_every, mu, alphas, memory, q_per_horizon, X_out, U_out, eps_out):
     """Receding-horizon ergodic control: SAC's cycle every `sac_every` control steps (0: never), then one iLQR step.
 
-    Memory and q per horizon as in kernels.run_closed_loop (both options honoured); the command is held over `substeps` plant
+    Memory and q per horizon as in kernels.run_closed_loop; the command is held over `substeps` plant
     RK4 steps of dt/substeps (one output row each). Returns (accepted SAC actions, accepted iLQR steps).
     """
     ns = x0.shape[0]
@@ -404,7 +401,6 @@ def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, U0, lim, spec, q, R, b
     k4 = np.empty(ns)
     tmp = np.empty(ns)
     ua = np.empty(m)
-    K0 = np.zeros((m, ns))
     n_sac = 0
     n_ilqr = 0
     T = N * dt
@@ -418,7 +414,7 @@ def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, U0, lim, spec, q, R, b
                                 lam0, omega, max_backtracks)
             if ok:
                 n_sac += 1
-        _, _, ok = ilqr_refine(sys_id, p, x, U, dt, lim, spec, c_past, tp, q * scale, R, barrier, mu, alphas, K0)
+        _, _, ok = ilqr_refine(sys_id, p, x, U, dt, lim, spec, c_past, tp, q * scale, R, barrier, mu, alphas)
         if ok:
             n_ilqr += 1
         _limit(x, U[0], lim, dt, ua)
