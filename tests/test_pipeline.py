@@ -64,7 +64,7 @@ def test_results_contract(results):
                 assert path.read_text().startswith("t,theta,theta_dot,x,x_dot,u\n")
     first = pd.read_csv(results / "reconstructions" / "expert" / f"expert_{SEEDS[0]}.csv")
     assert first["t"].iloc[-1] == pytest.approx(CONFIG["reconstruction"]["duration"])
-    assert first["theta"].iloc[0] == pytest.approx(3.141592653589793)       # the hanging start
+    assert first["theta"].iloc[0] == pytest.approx(3.141592653589793, abs=0.01)  # the (seeded) hanging start
     assert metrics[["success_time_s", "ergodic_metric"]].notna().all().all()
     assert (metrics["success_time_s"] >= 0).all() and (metrics["ergodic_metric"] > 0).all()
 
