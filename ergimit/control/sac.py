@@ -6,6 +6,8 @@ out, sweep the adjoint back (ergodic part divided by t_i + T), find the SAC acti
 u2* = (Lambda + R)^-1 (Lambda u1 + h'rho alpha_d), pick its time by min ||u2*|| + dJ/dlambda + tau^beta,
 and backtrack its duration until the cost really falls (else apply nothing). Limits are met by the
 commands: acceleration, speed after one step, and braking room before the track or box edge.
+With controller "sac+ilqr" (the cart-pole default) every plan is then refined by one ergodic iLQR step
+(`ergimit.control.ilqr`), whose feedback holds the balance SAC's one-step bangs could not.
 """
 
 from __future__ import annotations
@@ -18,6 +20,9 @@ from ..definitions import TaskDefinition
 from ..systems import CartPole, DoubleIntegrator
 from ..trajectories import Trajectory
 from . import kernels
+
+
+CONTROLLERS = ("sac", "sac+ilqr")
 
 
 @dataclass(frozen=True)
@@ -40,6 +45,10 @@ class SACConfig:
     q_per_horizon: bool = True     # scale q by (t_i + T) / T: constant authority as memory grows
     explore: float = 1.0           # std of the seeded initial nominal control (breaks symmetry)
     track_soft_margin: float = 3.5  # m (cart-pole): the barrier starts this far inside the track end
+    controller: str = "sac+ilqr"   # "sac", or "sac+ilqr": every control step an ergodic iLQR step on SAC's plan
+    sac_every: int = 2             # sac+ilqr: SAC's action search every this many control steps (0: never)
+    ilqr_mu: float = 1e-3          # sac+ilqr: regularisation added to the iLQR control Hessian
+    start_spread: float = 0.01     # rad (cart-pole): the hanging start's theta is pi + U(-s, s), drawn from the seed
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -93,9 +102,14 @@ def reconstruct(definition: TaskDefinition, plant, duration: float, seed: int = 
     """Run ergodic SAC on `plant` for `duration` s from x0 (default: the cart-pole hanging at rest).
 
     `bounds` (double integrator): per-position (lo, hi) box the commands keep the robot inside
-    (default: the definition's domain). The seed draws the initial nominal control.
+    (default: the definition's domain). The seed draws the hanging start's theta = pi + U(-s, s),
+    s = config.start_spread (only when x0 is not given), and the initial nominal control.
     """
     cfg = config or SACConfig()
+    if cfg.controller not in CONTROLLERS:
+        raise ValueError(f"unknown controller {cfg.controller!r}; known: {', '.join(CONTROLLERS)}")
+    if cfg.controller == "sac+ilqr" and (cfg.replan_every != 1 or cfg.sac_every < 0):
+        raise ValueError("sac+ilqr plans every control step (replan_every = 1) with sac_every >= 0")
     space = definition.space
     basis = definition.basis
     sys_name = "cartpole" if isinstance(plant, CartPole) else "double_integrator"
@@ -109,12 +123,15 @@ def reconstruct(definition: TaskDefinition, plant, duration: float, seed: int = 
         if not isinstance(plant, CartPole):
             raise ValueError("x0 is required for systems other than the cart-pole")
         x0 = plant.hanging
+        rng = np.random.default_rng(seed)
+        x0[0] += rng.uniform(-cfg.start_spread, cfg.start_spread)
+    else:
+        rng = np.random.default_rng(seed)
     x0 = np.asarray(x0, float).copy()
     lim, bar = _limits_and_barriers(plant, space, cfg, bounds)
     n_steps = int(round(duration / cfg.dt))
     rows = n_steps * cfg.substeps
     N = max(1, int(round(cfg.horizon / cfg.dt)))
-    rng = np.random.default_rng(seed)
     U0 = np.zeros((N, plant.n_inputs))
     U0[: max(1, N // 4)] = rng.normal(0.0, cfg.explore, size=(1, plant.n_inputs))
     X = np.empty((rows + 1, plant.n_states))
@@ -127,10 +144,18 @@ def reconstruct(definition: TaskDefinition, plant, duration: float, seed: int = 
     spec = (feat_idx, np.asarray(space.lo, float), basis.L.copy(), np.asarray(space.periodic, np.bool_),
             per_dimension_inv_h(basis), basis.Lambda_k.copy(), np.asarray(definition.phi_k, float))
     barrier = (bar_idx, bar_lo, bar_hi, bar_w)
-    accepted = kernels.run_closed_loop(
-        kernels.SYSTEM_IDS[sys_name], plant.params, x0, n_steps, cfg.dt, cfg.substeps, max(1, cfg.replan_every), U0, lim,
-        spec, cfg.q, np.full(plant.n_inputs, cfg.R), barrier, cfg.gamma, cfg.beta, cfg.duration, cfg.omega,
-        cfg.max_backtracks, cfg.memory, cfg.q_per_horizon, X, U, eps)
+    if cfg.controller == "sac+ilqr":
+        from . import ilqr
+        accepted, _ = ilqr.run_closed_loop(
+            kernels.SYSTEM_IDS[sys_name], plant.params, x0, n_steps, cfg.dt, cfg.substeps, U0, lim, spec, cfg.q,
+            np.full(plant.n_inputs, cfg.R), barrier, cfg.gamma, cfg.beta, cfg.duration, cfg.omega,
+            cfg.max_backtracks, cfg.sac_every, cfg.ilqr_mu, np.array([1.0, 0.5, 0.25]), cfg.memory,
+            cfg.q_per_horizon, X, U, eps)
+    else:
+        accepted = kernels.run_closed_loop(
+            kernels.SYSTEM_IDS[sys_name], plant.params, x0, n_steps, cfg.dt, cfg.substeps, max(1, cfg.replan_every),
+            U0, lim, spec, cfg.q, np.full(plant.n_inputs, cfg.R), barrier, cfg.gamma, cfg.beta, cfg.duration,
+            cfg.omega, cfg.max_backtracks, cfg.memory, cfg.q_per_horizon, X, U, eps)
     t = np.arange(rows + 1) * (cfg.dt / cfg.substeps)
     u_rows = np.vstack([U, np.full((1, plant.n_inputs), np.nan)])
     input_names = ("u",) if plant.n_inputs == 1 else tuple(f"u_{n}" for n in names[: plant.n_inputs])
