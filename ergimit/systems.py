@@ -270,8 +270,10 @@ def plant_from_dict(spec: dict, source: str = "plant") -> CartPole | DoubleInteg
 
 
 def load_plant(path: str | Path | None = None) -> CartPole | DoubleIntegrator:
-    """Read a plant YAML file (default: the study's cart-pole)."""
+    """Read a plant YAML file, or the plant of a study folder or its study.yaml (default: the study's cart-pole)."""
     path = Path(path) if path is not None else default_plant_path()
+    if path.is_dir():
+        path = path / "study.yaml"
     try:
         text = path.read_text()
     except OSError as exc:
@@ -280,4 +282,6 @@ def load_plant(path: str | Path | None = None) -> CartPole | DoubleIntegrator:
         spec = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]}).") from None
+    if isinstance(spec, dict) and isinstance(spec.get("plant"), dict) and "protocol" in spec:
+        return plant_from_dict(spec["plant"], source=f"{path}: plant")   # a study's study.yaml
     return plant_from_dict(spec, source=str(path))

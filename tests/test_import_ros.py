@@ -104,7 +104,7 @@ def test_export_errors(tmp_path):
 def test_import_creates_then_extends_without_clobbering(tmp_path):
     out = tmp_path / "study"
     a = write_ros(tmp_path / "a.csv", [ros_trial(61), ros_trial(61)])
-    b = write_ros(tmp_path / "b.csv", [ros_trial(50)])
+    b = write_ros(tmp_path / "b.csv", [ros_trial(61)])
     first = import_ros([a], out, "R01", 1)
     assert [n for _, n in first.trials] == [1, 2]
     before = (out / "trials" / "R01.csv").read_bytes()
@@ -119,9 +119,9 @@ def test_import_creates_then_extends_without_clobbering(tmp_path):
     st = read_study(out)
     assert st.subjects == ["R01", "R02"]
     assert [(s, a) for s, a, _ in st.attempts("R01")] == [(1, 1), (1, 2), (1, 3), (2, 1)]
-    # protocol describes what was recorded: 2 sets, up to 3 attempts, 1 s long, the 50-sample trial 0.817 s
+    # the protocol: 2 sets, up to 3 attempts, 1 s long (the recordings' median trial), two samples of tolerance
     assert st.protocol == {"sets": 2, "attempts_per_set": 3, "attempt_length": 1.0,
-                           "success": {"theta": 0.4, "theta_dot": 0.75}, "length_tolerance": 0.184}
+                           "success": {"theta": 0.4, "theta_dot": 0.75}, "length_tolerance": 0.033333}
     assert st.plant.speed_limit == 7.0 and st.plant.length == 2.0
 
 
@@ -139,12 +139,65 @@ def test_attempt_clash_is_refused_and_nothing_is_written(tmp_path):
 
 def test_explicit_protocol_rejects_a_short_trial(tmp_path):
     out = tmp_path / "study"
-    a = write_ros(tmp_path / "a.csv", [ros_trial(61), ros_trial(31)])
+    a = write_ros(tmp_path / "a.csv", [ros_trial(61), ros_trial(37)])
     with pytest.raises(InputError) as exc:
         import_ros([a], out, "R01", 1, attempt_length=1.0, length_tolerance=0.1)
-    assert str(exc.value) == (f"{out / 'trials' / 'R01.csv'}: set 1, attempt 2 (from row 63) lasts 0.5 s, shorter "
-                              f"than attempt_length 1 s minus length_tolerance 0.1 s in study.yaml.")
+    assert str(exc.value) == (f"{a}: trial 2 (rows 65-101) lasts 0.6 s, shorter than attempt_length 1 s "
+                              f"(--attempt-length) minus length_tolerance 0.1 s, yet not shorter than --min-duration "
+                              f"0.5 s, below which a trial is a fragment; raise --min-duration to drop it or give "
+                              f"the attempt length it was recorded with.")
     assert not out.exists()
+    # the same trial below --min-duration is a fragment: dropped and listed, the protocol unchanged
+    result = import_ros([a], out, "R01", 1, attempt_length=1.0, length_tolerance=0.1, min_duration=0.7)
+    assert [n for _, n in result.trials] == [1] and [tr.index for tr in result.fragments] == [2]
+    assert result.protocol["attempt_length"] == 1.0 and result.protocol["length_tolerance"] == 0.1
+
+
+def float32_trial(seconds, placeholder=True):
+    """A trial whose clock is stored as float32, as the simulator's is: 30 s comes out as 29.99999987 s."""
+    rows = ros_trial(int(round(seconds * 60)) + 1, placeholder=placeholder)
+    for r in rows[1 if placeholder else 0:]:
+        r[1] = float(np.float32(r[1]))
+    return rows
+
+
+def test_complete_float32_attempts_are_kept_and_restart_fragments_dropped(tmp_path, main, capsys):
+    """30 s attempts on a float32 clock, fragments of 3.2, 6.1 and 3.2 s left by restarts of the simulator."""
+    lab = tmp_path / "lab"
+    (lab / "day2").mkdir(parents=True)
+    write_ros(lab / "a.csv", [float32_trial(3.2), float32_trial(30)])
+    write_ros(lab / "day2" / "b.csv", [float32_trial(30), float32_trial(6.1)])
+    write_ros(lab / "day2" / "c.csv", [float32_trial(3.2), float32_trial(30), float32_trial(30)])
+    durations = [d for f in sorted(lab.rglob("*.csv")) for d in clock_segments(f)]
+    assert 29.9999998 < min(d for d in durations if d > 20) < 30.0          # float32: just short of 30 s
+    for extra in ([], ["--attempt-length", "30"], ["--attempt-length", "30", "--length-tolerance", "0"]):
+        out = tmp_path / f"study{len(extra)}"
+        assert main(["import-ros", str(lab), "--subject", "R01", "--out", str(out), *extra]) == 0, capsys.readouterr()
+        printed = capsys.readouterr().out
+        protocol = yaml.safe_load((out / "study.yaml").read_text())["protocol"]
+        assert protocol["attempt_length"] == 30.0
+        assert protocol["length_tolerance"] == (0.0 if "0" in extra else 0.033333)
+        assert validate_study(out).attempts == 4
+        dropped = [line for line in printed.splitlines() if "-> dropped, a fragment" in line]
+        assert [line.split(": ")[0] for line in dropped] == [f"{lab / 'a.csv'} trial 1 (rows 3-195)",
+                                                           f"{lab / 'day2' / 'b.csv'} trial 2 (rows 1805-2171)",
+                                                           f"{lab / 'day2' / 'c.csv'} trial 1 (rows 3-195)"]
+        assert all("shorter than --min-duration 15 s" in line for line in dropped)
+
+
+def test_validate_names_where_the_tolerance_came_from(tmp_path, main, capsys):
+    out = tmp_path / "study"
+    import_ros([write_ros(tmp_path / "a.csv", [ros_trial(61)])], out, "R01")
+    assert main(["validate", str(out), "--tolerance", "0"]) == 0
+    capsys.readouterr()
+    (out / "study.yaml").write_text((out / "study.yaml").read_text().replace("attempt_length: 1.0", "attempt_length: 1.5"))
+    assert main(["validate", str(out), "--tolerance", "0.1"]) == 2
+    err = capsys.readouterr().err
+    assert err.splitlines()[0] == (f"ergimit validate: error: {out / 'trials' / 'R01.csv'}: set 1, attempt 1 (from row "
+                                   f"2) lasts 1 s, shorter than attempt_length 1.5 s minus length_tolerance 0.1 s "
+                                   f"(attempt_length in study.yaml, length_tolerance from --tolerance).")
+    assert main(["validate", str(out)]) == 2
+    assert "length_tolerance 0.033333 s in study.yaml." in capsys.readouterr().err
 
 
 def test_limits_the_recording_exceeds_are_widened_with_a_note(tmp_path):
@@ -174,9 +227,9 @@ def test_cli_import_then_validate(tmp_path, main, capsys):
     out = tmp_path / "study"
     assert main(["import-ros", str(a), "--subject", "R01", "--set", "1", "--out", str(out)]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert lines == [f"{a} trial 1 (from row 3): 61 samples, 1.000 s -> set 1, attempt 1 (placeholder row dropped)",
-                     f"{out / 'trials' / 'R01.csv'}: attempts written: 1; protocol: sets 1, attempts_per_set 1, "
-                     f"attempt_length 1 s, length_tolerance 0 s.",
+    assert lines == [f"{a} trial 1 (rows 3-63): 61 samples, 1.000 s -> set 1, attempt 1 (placeholder row dropped)",
+                     f"{out / 'trials' / 'R01.csv'}: attempts written: 1, fragments dropped: 0; protocol: sets 1, "
+                     f"attempts_per_set 1, attempt_length 1 s, length_tolerance 0.033333 s.",
                      f"{out}: study 'study' is valid: 1 subjects, 1 attempts, 61 rows."]
     assert main(["import-ros", str(a), "--subject", "R01", "--set", "1", "--attempt-start", "1",
                  "--out", str(out)]) == 2
@@ -188,27 +241,43 @@ def test_cli_import_then_validate(tmp_path, main, capsys):
 # --- the real recordings --------------------------------------------------------------------------------
 
 
-def clock_restarts(path):
-    """Trials in a raw export counted from the file itself: 1 + the times the simulation clock falls back."""
+def clock_segments(path):
+    """Durations of the trials of a raw export, read from the file itself: the simulation clock from one
+    fall-back to the next (the clock-0 placeholder row of newer files left out)."""
     with open(path) as fh:
         clock = [float(row["field.sys_time"]) for row in csv.DictReader(fh)]
-    return 1 + sum(b < a for a, b in zip(clock, clock[1:]))
+    segments, current = [], [clock[0]]
+    for a, b in zip(clock, clock[1:]):
+        if b < a:
+            segments.append(current)
+            current = []
+        current.append(b)
+    segments.append(current)
+    return [max(s) - min([c for c in s if c > 0] or s) for s in segments]
 
 
 @needs_real
-def test_all_real_recordings_import_into_a_valid_study(tmp_path, main, capsys):
+def test_every_real_recording_imports_in_one_command_without_fragments(tmp_path, main, capsys):
     out = tmp_path / "real"
-    sets = {1: sorted((REAL / "timed-10").glob("*.csv")), 2: sorted((REAL / "successes").glob("*.csv"))}
-    for set_, files in sets.items():
-        assert main(["import-ros", *map(str, files), "--subject", "R01", "--set", str(set_), "--out", str(out)]) == 0
-    capsys.readouterr()
+    assert main(["import-ros", str(REAL), "--subject", "R01", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
     report = validate_study(out)
     assert report.ok, report.errors
-    expected = {s: sum(clock_restarts(f) for f in files) for s, files in sets.items()}
-    assert expected == {1: 30, 2: 4}
+    # the trials counted from the files: clock fall-backs split a file; shorter than half the median trial
+    # (the default --min-duration) is a fragment of a restart
+    files = sorted(REAL.rglob("*.csv"))
+    segments = [d for f in files for d in clock_segments(f)]
+    minimum = np.median(segments) / 2
+    trials = sorted(d for d in segments if d >= minimum)
+    assert minimum == pytest.approx(5.0) and len(trials) == 30 and len(segments) - len(trials) == 4
     frame = read_study(out).trials("R01")
-    counts = frame.groupby("set")["attempt"].nunique().to_dict()
-    assert counts == expected and report.attempts == sum(expected.values())
+    durations = sorted(frame.groupby(["set", "attempt"])["t"].max())
+    assert report.attempts == len(trials) and durations == pytest.approx(trials, abs=1e-6)
+    assert min(durations) > minimum                                  # no fragment became an attempt
+    assert printed.count("-> dropped, a fragment") == 4
+    config = yaml.safe_load((out / "study.yaml").read_text())
+    assert config["protocol"]["length_tolerance"] == pytest.approx(2 / 60, abs=1e-6)   # never widened
+    assert config["protocol"]["attempt_length"] == pytest.approx(min(trials), abs=1e-6)
     firsts = frame.groupby(["set", "attempt"]).head(1)
     assert (firsts["t"] == 0).all()
     placeholder = (frame["t"] == 0) & (frame["theta"] == 0) & (frame["x"] == 0)
@@ -216,7 +285,6 @@ def test_all_real_recordings_import_into_a_valid_study(tmp_path, main, capsys):
     assert (np.abs(firsts["theta"] - np.pi) < 0.05).all()        # every attempt starts hanging
     assert frame["theta"].min() < -100                           # kept unwrapped (one swing-up spins ~50 turns)
     assert frame["u"].isna().all()
-    config = yaml.safe_load((out / "study.yaml").read_text())
     assert config["plant"]["speed_limit"] >= frame["x_dot"].abs().max()
     assert config["plant"]["track_half_length"] == 5.0 and frame["x"].abs().max() < 5.0
 
@@ -237,13 +305,14 @@ def test_u0_is_the_negated_previous_velocity_step_not_a_command():
 def test_committed_example_study_validates():
     report = validate_study(EXAMPLE)
     assert report.ok, report.errors
-    assert report.subjects == ["R01"] and report.attempts == 34
+    assert report.subjects == ["R01"] and report.attempts == 30
+    protocol = yaml.safe_load((EXAMPLE / "study.yaml").read_text())["protocol"]
+    assert protocol["length_tolerance"] == 0.033333 and protocol["attempt_length"] < 10.0
 
 
 @needs_real
 def test_committed_example_is_what_the_importer_builds(tmp_path):
     out = tmp_path / "example-real-operator"
-    import_ros(sorted((REAL / "timed-10").glob("*.csv")), out, "R01", 1, gzip=True)
-    import_ros(sorted((REAL / "successes").glob("*.csv")), out, "R01", 2)
+    import_ros([REAL / "timed-10", REAL / "successes"], out, "R01", gzip=True)
     for name in ("study.yaml", "participants.csv", "trials/R01.csv.gz"):
         assert (out / name).read_bytes() == (EXAMPLE / name).read_bytes(), name

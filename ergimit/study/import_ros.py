@@ -13,9 +13,10 @@ What the importer writes, and why:
 - the plant of study.yaml describes the rig: the nominal plant (default ergimit/data/cartpole.yaml,
   the rig's parameters), with a limit widened (to the next whole unit) where the recordings exceed
   it, because the cart followed the stylus kinematically and nothing enforced the 7 m/s speed limit;
-- the protocol describes what was recorded: sets and attempts as imported, attempt_length the
-  longest attempt and length_tolerance enough for the shortest one (both rounded up to 1 ms),
-  unless given. Extending a folder only ever widens them, so earlier attempts stay valid.
+- the protocol is the lab's, never stretched to fit: attempt_length from --attempt-length, else the
+  study's, else the recordings (their median trial, to a whole sample); length_tolerance two samples
+  unless given. A trial shorter than --min-duration (default half the attempt length) is a fragment,
+  left by a restart of the simulator: it is dropped and listed, never made an attempt.
 """
 
 from __future__ import annotations
@@ -32,7 +33,7 @@ from ..errors import InputError
 from ..systems import CartPole, load_plant
 from .format import (DEFAULT_PROTOCOL, TRIAL_COLUMNS, find_trial_files, numeric_column, read_table,
                      read_trials, write_participants, write_study_yaml, write_trials, yaml_problem)
-from .validate import LIMITS, LIMIT_SLACK, check_trials
+from .validate import LIMITS, LIMIT_SLACK, check_trials, too_short
 
 CLOCK = "field.sys_time"
 # header variant -> {ROS column: study column}; the first is the 2016 export, the second the newer one
@@ -56,6 +57,7 @@ class RosTrial:
     index: int              # 1-based trial number within the file
     first_row: int          # file row of its first kept sample (the header is row 1)
     frame: pd.DataFrame
+    last_row: int = 0       # file row of its last sample
     repeats: int = 0        # rows dropped because they repeated the previous sys_time
     placeholder: bool = False
 
@@ -106,36 +108,63 @@ def read_ros_export(path: str | Path, notes: list[str] | None = None) -> list[Ro
         frame = pd.DataFrame({"t": clock[rows] - clock[rows[0]],
                               **{s: RIG_SIGN[s] * values[s][rows] for s in STATE},
                               "u": np.full(len(rows), np.nan)})
-        trials.append(RosTrial(path, index, int(rows[0]) + 2, frame, repeats, bool(placeholder)))
+        trials.append(RosTrial(path, index, int(rows[0]) + 2, frame, int(rows[-1]) + 2, repeats, bool(placeholder)))
     return trials
+
+
+def find_exports(paths) -> list[Path]:
+    """The export files of `paths`: a file as given, a folder's *.csv files (recursively, by relative path)."""
+    files: list[Path] = []
+    for p in map(Path, paths):
+        if p.is_dir():
+            found = sorted((f for f in p.rglob("*.csv") if f.is_file()
+                            and not any(part.startswith(".") for part in f.relative_to(p).parts)),
+                           key=lambda f: f.relative_to(p).as_posix())
+            if not found:
+                raise InputError(f"{p}: no ROS export (*.csv) in this folder or below it.")
+            files += found
+        elif p.is_file():
+            files.append(p)
+        else:
+            raise InputError(f"{p}: no such file or folder.")
+    return files
 
 
 @dataclass
 class ImportResult:
-    """What `import_ros` wrote: each trial with its attempt number, the trials file, and notes to print."""
+    """What `import_ros` wrote: each kept trial with its attempt number, the fragments dropped, notes."""
 
     trials: list[tuple[RosTrial, int]]
     trials_file: Path
     plant: dict
     protocol: dict
+    fragments: list[RosTrial] = field(default_factory=list)
+    order: list[RosTrial] = field(default_factory=list)     # every trial read, in file order
+    min_duration: float = 0.0
     notes: list[str] = field(default_factory=list)
 
 
-def import_ros(files, folder: str | Path, subject: str, set_: int, attempt_start: int | None = None,
+def import_ros(paths, folder: str | Path, subject: str, set_: int = 1, attempt_start: int | None = None,
                attempt_length: float | None = None, length_tolerance: float | None = None,
-               plant_path: str | Path | None = None, name: str | None = None,
-               gzip: bool = False) -> ImportResult:
-    """Import ROS exports as attempts of one subject and set, creating or extending a study folder.
+               min_duration: float | None = None, plant_path: str | Path | None = None,
+               name: str | None = None, gzip: bool = False) -> ImportResult:
+    """Import ROS exports (files, or folders of them) as attempts of one subject and set.
 
-    Attempts are numbered in the order of `files` (and of the trials inside each file) from
-    `attempt_start` (default: the next free attempt of that set). Nothing is written if any file is
-    unreadable or the new rows would break a rule of the format.
+    Creates or extends a study folder. Kept trials are numbered in file order (folders by relative
+    path) from `attempt_start` (default: the next free attempt of that set); fragments (shorter than
+    `min_duration`) are dropped. Nothing is written if any file is unreadable or a kept trial breaks
+    the protocol.
     """
     folder = Path(folder)
     if not subject or any(ch in subject for ch in "/\\,") or subject.startswith("."):
         raise InputError(f"--subject {subject!r}: a subject id is a non-empty name without '/', '\\' or ','.")
     if set_ < 1:
         raise InputError(f"--set {set_}: sets are numbered from 1.")
+    for flag, value, low in (("--attempt-length", attempt_length, "> 0"), ("--length-tolerance", length_tolerance, ">= 0"),
+                             ("--min-duration", min_duration, ">= 0")):
+        if value is not None and not (math.isfinite(value) and (value > 0 if low == "> 0" else value >= 0)):
+            raise InputError(f"{flag} {value:g}: it must be a number of seconds {low}.")
+    files = find_exports(paths)
     notes: list[str] = []
     trials = [trial for f in files for trial in read_ros_export(f, notes)]
     if not trials:
@@ -143,20 +172,61 @@ def import_ros(files, folder: str | Path, subject: str, set_: int, attempt_start
 
     config = _existing_config(folder)
     plant = _plant(config, plant_path, folder)
-    trials_file, existing = _subject_trials(folder, subject, gzip)
+    rate = float(plant["sample_rate"])
+    old = dict(config["protocol"]) if config else {}
+    durations = np.array([tr.duration for tr in trials])
+    length_given = attempt_length is not None or "attempt_length" in old
+    if attempt_length is not None:
+        length = float(attempt_length)
+    elif "attempt_length" in old:
+        length = float(old["attempt_length"])
+    else:
+        length = _to_sample(float(np.median(durations)), rate)
+    if length_tolerance is not None:
+        tol = float(length_tolerance)
+    elif "length_tolerance" in old:
+        tol = float(old["length_tolerance"])
+    else:
+        tol = round(2.0 / rate, 6)                       # two samples: where a recording's clock starts
+    minimum = float(min_duration) if min_duration is not None else length / 2
 
+    fragments = [tr for tr in trials if tr.duration < minimum]
+    kept = [tr for tr in trials if tr.duration >= minimum]
+    if not kept:
+        longest = max(trials, key=lambda tr: tr.duration)
+        raise InputError(f"{longest.source}: trial {longest.index} (from row {longest.first_row}), the longest "
+                         f"recorded, lasts {longest.duration:g} s, shorter than --min-duration {minimum:g} s; "
+                         f"every trial would be dropped as a fragment.")
+    short = [tr for tr in kept if too_short(tr.duration, length, tol)]
+    if short and not length_given:                      # the recordings set the length: their shortest attempt
+        shortest = min(short, key=lambda tr: tr.duration)
+        length = _to_sample(shortest.duration, rate)
+        longer = sum(tr.duration > length + tol for tr in kept)
+        notes.append(f"attempt_length {length:g} s: the shortest trial kept ({shortest.source}, trial "
+                     f"{shortest.index}) is shorter than the median trial; {longer} of {len(kept)} attempts run "
+                     f"longer than attempt_length + length_tolerance.")
+    elif short:
+        tr = short[0]
+        origin = "--attempt-length" if attempt_length is not None else f"{folder / 'study.yaml'}"
+        raise InputError(f"{tr.source}: trial {tr.index} (rows {tr.first_row}-{tr.last_row}) lasts {tr.duration:g} s, "
+                         f"shorter than attempt_length {length:g} s ({origin}) minus length_tolerance {tol:g} s, "
+                         f"yet not shorter than --min-duration {minimum:g} s, below which a trial is a fragment; "
+                         f"raise --min-duration to drop it or give the attempt length it was recorded with"
+                         + (f" ({len(short) - 1} more trials are as short)." if len(short) > 1 else "."))
+
+    trials_file, existing = _subject_trials(folder, subject, gzip)
     taken = set(existing.loc[existing["set"] == set_, "attempt"]) if existing is not None else set()
     start = attempt_start if attempt_start is not None else max(taken, default=0) + 1
     if start < 1:
         raise InputError(f"--attempt-start {start}: attempts are numbered from 1.")
-    numbers = list(range(start, start + len(trials)))
+    numbers = list(range(start, start + len(kept)))
     clash = sorted(taken.intersection(numbers))
     if clash:
         raise InputError(f"{trials_file}: set {set_} already holds attempt {clash[0]}; choose another "
                          f"--attempt-start (the next free one is {max(taken) + 1}) or another --set.")
 
     new = pd.concat([pd.DataFrame({"subject": subject, "set": set_, "attempt": a, **tr.frame})
-                     for tr, a in zip(trials, numbers)], ignore_index=True)
+                     for tr, a in zip(kept, numbers)], ignore_index=True)
     if existing is not None and "label" in existing.columns:
         new["label"] = ""
     frame = new if existing is None else pd.concat([existing, new], ignore_index=True)
@@ -168,14 +238,19 @@ def import_ros(files, folder: str | Path, subject: str, set_: int, attempt_start
         peak = float(magnitude.max())
         if peak > plant[key] * (1 + LIMIT_SLACK):
             i = int(magnitude.argmax())
-            tr = trials[new["attempt"].iloc[i] - start]
+            tr = kept[new["attempt"].iloc[i] - start]
             notes.append(f"{tr.source} (trial {tr.index}, t = {new['t'].iloc[i]:g} s): |{col}| reaches "
                          f"{peak:g} {unit}, over {key} {plant[key]:g} {unit}; study.yaml gets "
                          f"{key}: {math.ceil(peak):g} so that the plant describes the rig.")
             plant[key] = float(math.ceil(peak))
 
-    durations = [tr.duration for tr in trials]
-    protocol = _protocol(config, frame, durations, attempt_length, length_tolerance)
+    protocol = {
+        "sets": max(int(frame["set"].max()), int(old.get("sets", 1))),
+        "attempts_per_set": max(int(frame["attempt"].max()), int(old.get("attempts_per_set", 1))),
+        "attempt_length": float(round(length, 6)),
+        "success": old.get("success", dict(DEFAULT_PROTOCOL["success"])),
+        "length_tolerance": float(round(tol, 6)),
+    }
     errors, _ = check_trials(frame, trials_file, subject, CartPole(**plant), protocol)
     if errors:
         raise InputError(errors[0])
@@ -183,7 +258,7 @@ def import_ros(files, folder: str | Path, subject: str, set_: int, attempt_start
     write_trials(trials_file, frame)
     _add_participant(folder, subject)
     write_study_yaml(folder, config["name"] if config else (name or folder.resolve().name), plant, protocol)
-    return ImportResult(list(zip(trials, numbers)), trials_file, plant, protocol, notes)
+    return ImportResult(list(zip(kept, numbers)), trials_file, plant, protocol, fragments, trials, minimum, notes)
 
 
 def _existing_config(folder: Path) -> dict | None:
@@ -228,29 +303,9 @@ def _subject_trials(folder: Path, subject: str, gzip: bool) -> tuple[Path, pd.Da
     return trials_dir / f"{subject}.csv{'.gz' if gzip else ''}", None
 
 
-def _ceil_ms(x: float) -> float:
-    """Round a duration up to whole milliseconds (ignoring float noise below a microsecond)."""
-    return math.ceil(round(x * 1000.0, 3)) / 1000.0
-
-
-def _protocol(config: dict | None, frame: pd.DataFrame, durations: list[float],
-              attempt_length: float | None, length_tolerance: float | None) -> dict:
-    """The protocol describing all recorded attempts (see the module docstring)."""
-    old = dict(config["protocol"]) if config else {}
-    length = attempt_length if attempt_length is not None else max(_ceil_ms(max(durations)),
-                                                                   float(old.get("attempt_length", 0.0)))
-    if length_tolerance is not None:
-        tol = length_tolerance
-    else:
-        widened = float(old.get("length_tolerance", 0.0)) + length - float(old.get("attempt_length", length))
-        tol = max(_ceil_ms(max(length - min(durations), 0.0)), widened)
-    return {
-        "sets": max(int(frame["set"].max()), int(old.get("sets", 1))),
-        "attempts_per_set": max(int(frame["attempt"].max()), int(old.get("attempts_per_set", 1))),
-        "attempt_length": float(length),
-        "success": old.get("success", dict(DEFAULT_PROTOCOL["success"])),
-        "length_tolerance": float(round(tol, 6)),
-    }
+def _to_sample(x: float, rate: float) -> float:
+    """A duration to the nearest whole sample (a float32 clock's 29.99999987 s is 30 s at 60 Hz)."""
+    return round(round(x * rate) / rate, 6)
 
 
 def _add_participant(folder: Path, subject: str) -> None:

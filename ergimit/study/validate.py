@@ -26,7 +26,8 @@ PLANT_KEYS = ("mass", "length", "damping", "gravity", "accel_limit", "speed_limi
 PROTOCOL_KEYS = ("sets", "attempts_per_set", "attempt_length", "success", "length_tolerance")
 SUCCESS_KEYS = ("theta", "theta_dot")
 LIMIT_SLACK = 1e-6   # relative slack on plant limits (float rounding of a value clipped to the limit)
-TIME_SLACK = 1e-9    # s, slack on attempt lengths
+TIME_SLACK = 1e-9    # s, slack on start times
+FLOAT32_EPS = 2.0 ** -23   # a clock stored as float32 (ROS exports) is exact to this relative step
 RATE_SLACK = 0.05    # relative difference of sample rates worth a warning
 
 # recorded column -> (plant limit, unit) checked as |value| <= limit
@@ -71,8 +72,10 @@ class ValidationReport:
                 "warnings": self.warnings, "errors": self.errors}
 
 
-def validate_study(folder: str | Path, tolerance: float | None = None) -> ValidationReport:
-    """Check a study folder against the raw format; `tolerance` overrides study.yaml's length_tolerance."""
+def validate_study(folder: str | Path, tolerance: float | None = None,
+                   tolerance_from: str = "--tolerance") -> ValidationReport:
+    """Check a study folder against the raw format; `tolerance` overrides study.yaml's length_tolerance
+    (messages say it came from `tolerance_from`)."""
     folder = Path(folder)
     report = ValidationReport(folder=str(folder))
     if not folder.is_dir():
@@ -103,7 +106,8 @@ def validate_study(folder: str | Path, tolerance: float | None = None) -> Valida
         except InputError as exc:
             report.errors.append(str(exc))
             continue
-        errors, warnings = check_trials(frame, path, subject, plant, protocol)
+        errors, warnings = check_trials(frame, path, subject, plant, protocol,
+                                        tolerance_from=None if tolerance is None else tolerance_from)
         report.errors += errors
         report.warnings += warnings
         report.files[subject] = {"file": str(path.relative_to(folder)), "attempts": _count_attempts(frame),
@@ -238,11 +242,12 @@ def _count_attempts(frame: pd.DataFrame) -> int:
 
 
 def check_trials(frame: pd.DataFrame, source: str | Path, subject: str, plant: CartPole | None,
-                 protocol: dict | None) -> tuple[list[str], list[str]]:
+                 protocol: dict | None, tolerance_from: str | None = None) -> tuple[list[str], list[str]]:
     """Errors and warnings of one subject's rows (a frame from `read_trials`).
 
     Protocol and plant rules are skipped when `protocol` / `plant` is None (a broken study.yaml).
     Each rule reports its first offending row; the importer calls this on rows before writing them.
+    `tolerance_from` names where length_tolerance came from when not from study.yaml (e.g. a flag).
     """
     errors: list[str] = []
     warnings: list[str] = [f"{source}: column {c!r} is not part of the format and is ignored."
@@ -264,7 +269,7 @@ def check_trials(frame: pd.DataFrame, source: str | Path, subject: str, plant: C
         time_ok = _check_time(t, sets, att, r0, at, errors)
         groups = _attempt_groups(sets, att)
         if protocol is not None and time_ok and in_protocol:
-            _check_lengths(t, groups, sets, att, source, r0, protocol, errors, warnings)
+            _check_lengths(t, groups, sets, att, source, r0, protocol, errors, warnings, tolerance_from)
         _check_units(frame["theta"].to_numpy(np.float64), t, groups, plant, source, warnings)
     if plant is not None:
         _check_limits(frame, plant, lambda i: at(i, finite_t), errors)
@@ -372,19 +377,20 @@ def _check_time(t, sets, att, r0, at, errors) -> bool:
     return not (dup.any() or back.any())
 
 
-def _check_lengths(t, groups, sets, att, source, r0, protocol, errors, warnings) -> None:
+def _check_lengths(t, groups, sets, att, source, r0, protocol, errors, warnings, tolerance_from=None) -> None:
     """Each attempt lasts at least attempt_length - length_tolerance (warn if it starts late or runs long)."""
     length, tol = float(protocol["attempt_length"]), float(protocol["length_tolerance"])
+    where = "in study.yaml" if tolerance_from is None else f"(attempt_length in study.yaml, length_tolerance from {tolerance_from})"
     starts = np.array([t[g].min() for g in groups])
     durations = np.array([t[g].max() for g in groups]) - starts
-    short = np.flatnonzero(durations < length - tol - TIME_SLACK)
+    short = np.flatnonzero(too_short(durations, length, tol))
     if short.size:
         g = groups[short[0]]
         more = f"; {short.size - 1} more attempts are too short" if short.size > 1 else ""
         errors.append(f"{source}: set {sets[g[0]]}, attempt {att[g[0]]} (from row {g[0] + r0}) lasts "
                       f"{durations[short[0]]:g} s, shorter than attempt_length {length:g} s minus "
-                      f"length_tolerance {tol:g} s in study.yaml{more}.")
-    long_ = np.flatnonzero(durations > length + tol + TIME_SLACK)
+                      f"length_tolerance {tol:g} s {where}{more}.")
+    long_ = np.flatnonzero(durations > length + tol + length_slack(length))
     if long_.size:
         g = groups[long_[0]]
         warnings.append(f"{source}: {_attempts(long_.size)} longer than attempt_length {length:g} s plus "
@@ -395,6 +401,16 @@ def _check_lengths(t, groups, sets, att, source, r0, protocol, errors, warnings)
         g = groups[late[0]]
         warnings.append(f"{source}: {_attempts(late.size)} after t = 0; the first, set {sets[g[0]]}, attempt "
                         f"{att[g[0]]}, starts at t = {starts[late[0]]:g} s (t counts from the attempt's start).")
+
+
+def length_slack(length: float) -> float:
+    """Slack on attempt lengths: a float32 clock's rounding (29.99999987 s is a complete 30 s attempt)."""
+    return max(TIME_SLACK, 4 * FLOAT32_EPS * abs(float(length)))
+
+
+def too_short(duration, length: float, tol: float):
+    """True where an attempt of `duration` s is shorter than attempt_length - length_tolerance."""
+    return np.asarray(duration) < length - tol - length_slack(length)
 
 
 def _attempts(n: int) -> str:

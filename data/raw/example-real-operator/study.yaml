@@ -9,10 +9,10 @@ plant:
   track_half_length: 5.0
   sample_rate: 60.0
 protocol:
-  sets: 2
+  sets: 1
   attempts_per_set: 30
-  attempt_length: 33.334
+  attempt_length: 8.066667
   success:
     theta: 0.4
     theta_dot: 0.75
-  length_tolerance: 31.851
+  length_tolerance: 0.033333
