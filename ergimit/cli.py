@@ -20,6 +20,7 @@ COMMANDS = {
     "arm-figures": ("ergimit.commands.arm_figures", "draw the arm tasks' Figs. 5 and 6 from the arm runs"),
     "validate": ("ergimit.commands.validate", "check a raw study folder (study.yaml, participants.csv, trials/)"),
     "import-ros": ("ergimit.commands.import_ros", "import the lab's rostopic-echo CSV recordings into a study folder"),
+    "export": ("ergimit.commands.export", "write a study's attempts as the trajectory CSVs that learn takes"),
     "simulate-study": ("ergimit.commands.simulate_study", "simulate the 24-participant cart-pole study as a study folder"),
     "simulate-expert": ("ergimit.commands.simulate_expert", "the expert study folder: 3 optimal demos, 3 deliberate failures"),
     "calibrate": ("ergimit.commands.calibrate", "the simulated participants against the calibration targets (report)"),

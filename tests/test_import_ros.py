@@ -48,7 +48,7 @@ def write_ros(path, trials, new=True):
 @pytest.fixture
 def main(monkeypatch):
     """cli.main with only the data-layer commands registered (other commands may not be importable yet)."""
-    monkeypatch.setattr(cli, "COMMANDS", {k: cli.COMMANDS[k] for k in ("validate", "import-ros")})
+    monkeypatch.setattr(cli, "COMMANDS", {k: cli.COMMANDS[k] for k in ("validate", "import-ros", "export")})
     return cli.main
 
 
@@ -316,3 +316,37 @@ def test_committed_example_is_what_the_importer_builds(tmp_path):
     import_ros([REAL / "timed-10", REAL / "successes"], out, "R01", gzip=True)
     for name in ("study.yaml", "participants.csv", "trials/R01.csv.gz"):
         assert (out / name).read_bytes() == (EXAMPLE / name).read_bytes(), name
+
+
+# --- from a study folder to the trajectories `learn` takes ------------------------------------------------
+
+
+def test_export_one_attempt_a_set_or_a_subject(tmp_path, main, capsys):
+    from ergimit.systems import load_plant
+    from ergimit.trajectories import read_trajectory
+
+    study = tmp_path / "study"
+    import_ros([write_ros(tmp_path / "a.csv", [ros_trial(61), ros_trial(61, x0=-1.0)])], study, "R01", 1)
+    import_ros([write_ros(tmp_path / "b.csv", [ros_trial(61, x0=2.0)])], study, "R01", 2)
+    one = tmp_path / "one.csv"
+    assert main(["export", str(study), "--subject", "R01", "--set", "1", "--attempt", "2", "--out", str(one)]) == 0
+    assert one.read_text().splitlines()[0] == "t,theta,theta_dot,x,x_dot,u"
+    traj = read_trajectory(one)
+    rows = [r for s, a, r in read_study(study).attempts("R01") if (s, a) == (1, 2)][0]
+    assert np.array_equal(traj.t, rows["t"]) and np.array_equal(traj.states[:, 2], rows["x"])
+    assert np.isnan(traj.u).all()
+    assert main(["export", str(study), "--subject", "R01", "--out", str(tmp_path / "all")]) == 0
+    assert sorted(p.name for p in (tmp_path / "all").iterdir()) == ["R01_s1a1.csv", "R01_s1a2.csv", "R01_s2a1.csv"]
+    assert (tmp_path / "all" / "R01_s1a2.csv").read_bytes() == one.read_bytes()
+    assert main(["export", str(study), "--subject", "R01", "--set", "2", "--out", str(tmp_path / "set2")]) == 0
+    assert [p.name for p in (tmp_path / "set2").iterdir()] == ["R01_s2a1.csv"]
+    capsys.readouterr()
+    for argv, message in (
+            (["--attempt", "1"], "--attempt 1: give its --set too (attempts are numbered within a set)."),
+            (["--set", "3"], f"{study / 'trials' / 'R01.csv'}: subject 'R01' has no set 3."),
+            (["--set", "1", "--attempt", "9"], f"{study / 'trials' / 'R01.csv'}: subject 'R01' has no set 1, attempt 9.")):
+        out = tmp_path / "refused.csv"
+        assert main(["export", str(study), "--subject", "R01", *argv, "--out", str(out)]) == 2
+        assert capsys.readouterr().err == f"ergimit export: error: {message}\n" and not out.exists()
+    # --plant of reconstruct (load_plant) takes the study folder or its study.yaml
+    assert load_plant(study) == load_plant(study / "study.yaml") == read_study(study).plant

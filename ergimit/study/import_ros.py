@@ -106,7 +106,7 @@ def read_ros_export(path: str | Path, notes: list[str] | None = None) -> list[Ro
                              f"cleaning (an attempt needs at least 2).")
             continue
         frame = pd.DataFrame({"t": clock[rows] - clock[rows[0]],
-                              **{s: RIG_SIGN[s] * values[s][rows] for s in STATE},
+                              **{s: RIG_SIGN[s] * values[s][rows] + 0.0 for s in STATE},   # no -0.0
                               "u": np.full(len(rows), np.nan)})
         trials.append(RosTrial(path, index, int(rows[0]) + 2, frame, int(rows[-1]) + 2, repeats, bool(placeholder)))
     return trials
