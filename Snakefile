@@ -6,7 +6,7 @@ statistics -> figures -> per-subject reports and results/summary.md (Kalinowska 
     snakemake --cores 2 --configfile config/small.yaml         # 3 subjects, a short horizon
     snakemake --cores all --config raw_dir=PATH [results_dir=OUT]   # another study folder
     snakemake --report report.zip                              # Snakemake's report of every figure
-    snakemake --cores all --configfile config/sweep.yaml sweep # a parameter sweep (none by default)
+    snakemake sweep --cores all --configfile config/sweep.yaml # a parameter sweep (none by default)
 
 Rules are thin `python -m ergimit ...` calls; the logic lives in the ergimit package.
 """
@@ -47,5 +47,5 @@ rule cartpole_all:
 rule all:
     input:
         rules.cartpole_all.input,
-        ARM_OUTPUTS,
+        ARM_OUTPUTS if config["raw_dir"] is None else [],   # a user's study: its own analysis only
     default_target: True

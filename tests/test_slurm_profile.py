@@ -47,7 +47,9 @@ def test_slurm_profile_has_what_ci_relies_on():
     assert profile["slurm-status-command"] == "squeue"  # sacct never finishes without accounting
     assert 1 <= profile["slurm-init-seconds-before-status-checks"] <= 10
     assert profile["jobs"] >= 1 and profile["latency-wait"] >= 0
-    assert {"slurm_partition", "runtime", "mem_mb", "cpus_per_task"} <= set(profile["default-resources"])
+    assert {"runtime", "mem_mb", "cpus_per_task"} <= set(profile["default-resources"])
+    # no partition: the cluster's default one, unless the user names one (--default-resources slurm_partition=)
+    assert "slurm_partition" not in profile["default-resources"]
     per_rule = profile.get("set-resources")
     # `{}` becomes an empty --set-resources, which Snakemake's parser rejects: null or rule -> mapping.
     assert per_rule is None or (per_rule and all(isinstance(v, dict) for v in per_rule.values()))

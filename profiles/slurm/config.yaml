@@ -1,7 +1,8 @@
 # Run the DAG through SLURM: `snakemake --profile profiles/slurm` (Snakemake 9 with
 # snakemake-executor-plugin-slurm 2.x). Proven in CI on a single-node cluster (.ci/slurm/up.sh).
 # On a real cluster, override on the command line or in a copy of this file:
-#   partition        --default-resources slurm_partition=<name>   (here: `main`, the CI cluster's)
+#   partition        none by default: jobs go to the cluster's default partition (the one `sinfo`
+#                    marks with *); name one with --default-resources slurm_partition=<name>
 #   account          --default-resources slurm_account=<name>     (else the plugin guesses it via sacct)
 #   status polling   --slurm-status-command sacct   where accounting (slurmdbd) exists; squeue only
 #                    sees jobs that slurmctld still remembers (MinJobAge, 300 s on the CI cluster).
@@ -18,7 +19,6 @@ latency-wait: 30     # seconds for outputs to appear on a shared filesystem
 slurm-status-command: squeue
 slurm-init-seconds-before-status-checks: 2
 default-resources:
-  slurm_partition: main
   runtime: 30          # minutes
   mem_mb: 1000
   cpus_per_task: 1

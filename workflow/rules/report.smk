@@ -45,7 +45,7 @@ rule summarize:
         expert_reconstructions=f"{R}/reconstructions/{EXPERT}",
         validated=f"{R}/validated/study.json",
         study=STUDY["study"],
-        arm=f"{R}/arm/summary.md",
+        arm=[f"{R}/arm/summary.md"] if config["raw_dir"] is None else [],   # a user's study has no arm part
     output:
         f"{R}/summary.md",
     params:
