@@ -2,6 +2,7 @@
 the plan read from the select_demos checkpoint: a subject's task definitions once its demonstrations are
 selected (a subject short of demos gets fewer definitions, never a failed job)."""
 
+import os
 from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
@@ -41,6 +42,20 @@ for key in ("raw_dir", "expert_dir"):
 
 # study -> its folder: given by the config, or simulated into the results (rules simulate_*)
 STUDY = {"study": config["raw_dir"] or f"{R}/raw/simulated", "expert": config["expert_dir"] or f"{R}/raw/expert"}
+
+
+def from_results(path):
+    """`path` as seen from the results folder. Rules whose outputs record paths (validation summary,
+    definitions' demo sources, calibration report) run there, so that a path inside the results is written
+    relative to it and the results are byte-identical wherever they are written; a path outside (a user's
+    study) is written absolute."""
+    path, root = os.path.abspath(path), results_folder(None)
+    return os.path.relpath(path, root) if path == root or path.startswith(root + os.sep) else path
+
+
+def results_folder(wildcards):
+    """The results folder, absolute: where the rules of `from_results` run."""
+    return os.path.abspath(R)
 
 
 def study_of(subject):
@@ -109,6 +124,12 @@ def learn_arguments(wildcards, input):
         if "positive" not in roles:
             args.append("--uniform")
     return " ".join(args)
+
+
+def learn_arguments_from_results(wildcards, input):
+    """`learn_arguments` with the demos' paths as seen from the results folder (see `from_results`)."""
+    return " ".join(arg if arg.startswith("--") else from_results(arg)
+                    for arg in learn_arguments(wildcards, input).split(" ") if arg)
 
 
 def example_subject():

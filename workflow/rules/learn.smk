@@ -10,13 +10,16 @@ rule learn:
     wildcard_constraints:
         definition="posonly|negonly|posneg|expert",
     params:
-        demos=learn_arguments,
+        results=results_folder,
+        demos=learn_arguments_from_results,
         weight=config["learning"]["negative_weight"],
         features=FEATURES,
+        out=lambda wildcards, output: from_results(output[0]),
     log:
         f"{LOGS}/learn/{{subject}}_{{definition}}.log",
     conda:
         ENV
     shell:
-        "python -m ergimit learn {params.demos} --negative-weight {params.weight} {params.features}"
-        " --out {output} > {log} 2>&1"
+        # from the results folder: the definition records its demos' paths relative to it
+        "(cd {params.results:q} && python -m ergimit learn {params.demos} --negative-weight {params.weight}"
+        " {params.features} --out {params.out}) > {log} 2>&1"

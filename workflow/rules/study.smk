@@ -40,12 +40,17 @@ if config["raw_dir"] is None:
             validated=f"{R}/validated/study.json",
         output:
             directory(f"{R}/calibration"),
+        params:
+            results=results_folder,
+            study=lambda wildcards, input: from_results(input.study),
+            out=lambda wildcards, output: from_results(output[0]),
         log:
             f"{LOGS}/calibrate.log",
         conda:
             ENV
         shell:
-            "python -m ergimit calibrate {input.study} --out {output} > {log} 2>&1"
+            # from the results folder: the report names the study relative to it
+            "(cd {params.results:q} && python -m ergimit calibrate {params.study} --out {params.out}) > {log} 2>&1"
 
 
 rule validate_study:
@@ -55,10 +60,16 @@ rule validate_study:
         f"{R}/validated/{{study}}.json",
     wildcard_constraints:
         study="study|expert",
+    params:
+        results=results_folder,
+        study=lambda wildcards, input: from_results(input[0]),
+        summary=lambda wildcards, output: from_results(output[0]),
     log:
         f"{LOGS}/validate_study/{{study}}.log",
     conda:
         ENV
     shell:
-        # on a bad study, show the validator's messages on the console, not only in the log
-        "python -m ergimit validate {input} --summary {output} > {log} 2>&1 || (cat {log} >&2; exit 1)"
+        # from the results folder (the summary names the study relative to it); on a bad study, show the
+        # validator's messages on the console, not only in the log
+        "(cd {params.results:q} && python -m ergimit validate {params.study} --summary {params.summary}) > {log} 2>&1"
+        " || (cat {log} >&2; exit 1)"
