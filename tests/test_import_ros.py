@@ -350,3 +350,55 @@ def test_export_one_attempt_a_set_or_a_subject(tmp_path, main, capsys):
         assert capsys.readouterr().err == f"ergimit export: error: {message}\n" and not out.exists()
     # --plant of reconstruct (load_plant) takes the study folder or its study.yaml
     assert load_plant(study) == load_plant(study / "study.yaml") == read_study(study).plant
+
+
+# --- the pipeline on an imported study --------------------------------------------------------------------
+
+
+def pipeline(work, *args, timeout=900):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "--directory", str(work),
+                           *args], cwd=REPO, capture_output=True, text=True, timeout=timeout)
+
+
+def job_counts(stdout):
+    """rule -> count of a dry run's job table."""
+    table = stdout.split("Job stats:", 1)[1].split("total", 1)[0]
+    return {w[0]: int(w[1]) for w in (ln.split() for ln in table.splitlines()) if len(w) == 2 and w[1].isdigit()}
+
+
+def test_a_users_study_runs_its_own_analysis_only(tmp_path):
+    out = pipeline(tmp_path, "--dry-run", "--config", f"raw_dir={EXAMPLE}", f"results_dir={tmp_path / 'results'}")
+    assert out.returncode == 0, out.stderr[-3000:]
+    jobs = job_counts(out.stdout)
+    assert jobs["validate_study"] == 2 and jobs["select_demos"] == 2 and "simulate_study" not in jobs
+    assert not [rule for rule in jobs if rule.startswith("arm_")], jobs
+    embedded = pipeline(tmp_path, "--dry-run", "--config", f"results_dir={tmp_path / 'results'}")
+    assert embedded.returncode == 0 and "arm_run" in job_counts(embedded.stdout)   # `all` of the embedded study
+
+
+@needs_real
+def test_the_imported_real_recordings_are_analysed_by_the_pipeline(tmp_path, main, capsys):
+    study = tmp_path / "real"
+    assert main(["import-ros", str(REAL), "--subject", "R01", "--out", str(study)]) == 0
+    capsys.readouterr()
+    config = tmp_path / "one-set.yaml"          # one set: positives and negatives both from set 1
+    config.write_text("selection:\n  positives: {set: 1, count: 3, require_success: true}\n"
+                      "  negatives: {set: 1, count: 3}\nreconstruction: {duration: 15.0, seeds: [0, 1]}\n")
+    results = tmp_path / "results"
+    common = ["--cores", "2", "--configfile", str(config), "--config", f"raw_dir={study}", f"results_dir={results}"]
+    dry = pipeline(tmp_path, "--dry-run", *common)
+    assert dry.returncode == 0, dry.stderr[-3000:]
+    assert not [rule for rule in job_counts(dry.stdout) if rule.startswith("arm_")]
+    done = pipeline(tmp_path, *common)
+    assert done.returncode == 0, done.stderr[-3000:]
+    selection = pd.read_csv(results / "selection" / "R01" / "selection.csv", dtype=str, keep_default_na=False)
+    positives = selection[selection["role"] == "positive"]
+    assert len(positives) == 3 and (positives["set"] == "1").all()
+    assert (results / "definitions" / "R01" / "posonly.json").is_file()
+    metrics = pd.read_csv(results / "metrics.csv", dtype={"subject": str})
+    assert {"R01", "expert"} <= set(metrics["subject"])
+    assert (results / "summary.md").read_text().startswith("# Study summary: real")
+    assert not (results / "arm").exists()
