@@ -4,7 +4,7 @@ statistics -> figures -> per-subject reports and results/summary.md (Kalinowska 
 
     snakemake --cores all                                      # the embedded simulated study
     snakemake --cores 2 --configfile config/small.yaml         # 3 subjects, a short horizon
-    snakemake --cores all --config raw_dir=PATH [results_dir=OUT]   # another study folder
+    snakemake --cores all --config raw_dir=PATH [results_dir=OUT]   # another study folder (no arm tasks)
     snakemake --report report.zip                              # Snakemake's report of every figure
     snakemake sweep --cores all --configfile config/sweep.yaml # a parameter sweep (none by default)
 
