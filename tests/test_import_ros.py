@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import gzip
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -119,7 +120,7 @@ def test_import_creates_then_extends_without_clobbering(tmp_path):
     st = read_study(out)
     assert st.subjects == ["R01", "R02"]
     assert [(s, a) for s, a, _ in st.attempts("R01")] == [(1, 1), (1, 2), (1, 3), (2, 1)]
-    # the protocol: 2 sets, up to 3 attempts, 1 s long (the recordings' median trial), two samples of tolerance
+    # the protocol: 2 sets, up to 3 attempts, 1 s long (the recordings' most common trial), two samples of tolerance
     assert st.protocol == {"sets": 2, "attempts_per_set": 3, "attempt_length": 1.0,
                            "success": {"theta": 0.4, "theta_dot": 0.75}, "length_tolerance": 0.033333}
     assert st.plant.speed_limit == 7.0 and st.plant.length == 2.0
@@ -170,6 +171,9 @@ def test_complete_float32_attempts_are_kept_and_restart_fragments_dropped(tmp_pa
     write_ros(lab / "day2" / "c.csv", [float32_trial(3.2), float32_trial(30), float32_trial(30)])
     durations = [d for f in sorted(lab.rglob("*.csv")) for d in clock_segments(f)]
     assert 29.9999998 < min(d for d in durations if d > 20) < 30.0          # float32: just short of 30 s
+    # one file of a fragment and a complete attempt: the attempt length is the complete one's
+    single = import_ros([lab / "a.csv"], tmp_path / "single", "R01")
+    assert single.protocol["attempt_length"] == 30.0 and [tr.index for tr in single.fragments] == [1]
     for extra in ([], ["--attempt-length", "30"], ["--attempt-length", "30", "--length-tolerance", "0"]):
         out = tmp_path / f"study{len(extra)}"
         assert main(["import-ros", str(lab), "--subject", "R01", "--out", str(out), *extra]) == 0, capsys.readouterr()
@@ -263,11 +267,12 @@ def test_every_real_recording_imports_in_one_command_without_fragments(tmp_path,
     printed = capsys.readouterr().out
     report = validate_study(out)
     assert report.ok, report.errors
-    # the trials counted from the files: clock fall-backs split a file; shorter than half the median trial
-    # (the default --min-duration) is a fragment of a restart
+    # the trials counted from the files: clock fall-backs split a file; shorter than half the most common
+    # trial length (the default --min-duration) is a fragment of a restart
     files = sorted(REAL.rglob("*.csv"))
     segments = [d for f in files for d in clock_segments(f)]
-    minimum = np.median(segments) / 2
+    common = Counter(round(d * 60) for d in segments).most_common()
+    minimum = max(n for n, c in common if c == common[0][1]) / 60 / 2
     trials = sorted(d for d in segments if d >= minimum)
     assert minimum == pytest.approx(5.0) and len(trials) == 30 and len(segments) - len(trials) == 4
     frame = read_study(out).trials("R01")

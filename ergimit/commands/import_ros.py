@@ -15,8 +15,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("--attempt-start", type=int, default=None, metavar="A",
                         help="number of the first imported attempt (default: the next free one of the set)")
     parser.add_argument("--attempt-length", type=float, default=None, metavar="S",
-                        help="protocol attempt_length in s (default: the study's, else the recordings' median "
-                             "trial to a whole sample)")
+                        help="protocol attempt_length in s (default: the study's, else the recordings' most "
+                             "common trial length, to a whole sample)")
     parser.add_argument("--length-tolerance", type=float, default=None, metavar="S",
                         help="protocol length_tolerance in s (default: the study's, else two samples)")
     parser.add_argument("--min-duration", type=float, default=None, metavar="S",

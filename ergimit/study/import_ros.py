@@ -14,7 +14,7 @@ What the importer writes, and why:
   the rig's parameters), with a limit widened (to the next whole unit) where the recordings exceed
   it, because the cart followed the stylus kinematically and nothing enforced the 7 m/s speed limit;
 - the protocol is the lab's, never stretched to fit: attempt_length from --attempt-length, else the
-  study's, else the recordings (their median trial, to a whole sample); length_tolerance two samples
+  study's, else the recordings (their most common trial length, to a whole sample); length_tolerance two samples
   unless given. A trial shorter than --min-duration (default half the attempt length) is a fragment,
   left by a restart of the simulator: it is dropped and listed, never made an attempt.
 """
@@ -181,13 +181,13 @@ def import_ros(paths, folder: str | Path, subject: str, set_: int = 1, attempt_s
     elif "attempt_length" in old:
         length = float(old["attempt_length"])
     else:
-        length = _to_sample(float(np.median(durations)), rate)
+        length = _typical_length(durations, rate)
     if length_tolerance is not None:
         tol = float(length_tolerance)
     elif "length_tolerance" in old:
         tol = float(old["length_tolerance"])
     else:
-        tol = round(2.0 / rate, 6)                       # two samples: where a recording's clock starts
+        tol = round(2.0 / rate, 6)                       # two samples: a recording may start or stop late
     minimum = float(min_duration) if min_duration is not None else length / 2
 
     fragments = [tr for tr in trials if tr.duration < minimum]
@@ -203,7 +203,7 @@ def import_ros(paths, folder: str | Path, subject: str, set_: int = 1, attempt_s
         length = _to_sample(shortest.duration, rate)
         longer = sum(tr.duration > length + tol for tr in kept)
         notes.append(f"attempt_length {length:g} s: the shortest trial kept ({shortest.source}, trial "
-                     f"{shortest.index}) is shorter than the median trial; {longer} of {len(kept)} attempts run "
+                     f"{shortest.index}) is shorter than the most common trial; {longer} of {len(kept)} attempts run "
                      f"longer than attempt_length + length_tolerance.")
     elif short:
         tr = short[0]
@@ -301,6 +301,13 @@ def _subject_trials(folder: Path, subject: str, gzip: bool) -> tuple[Path, pd.Da
     if existing:
         return existing[0], read_trials(existing[0])
     return trials_dir / f"{subject}.csv{'.gz' if gzip else ''}", None
+
+
+def _typical_length(durations, rate: float) -> float:
+    """The recordings' attempt length: their most common trial duration to a whole sample, the longest of
+    those equally common (a file of one complete attempt and one fragment gives the complete one)."""
+    lengths, counts = np.unique([_to_sample(float(d), rate) for d in durations], return_counts=True)
+    return float(lengths[counts == counts.max()].max())
 
 
 def _to_sample(x: float, rate: float) -> float:
