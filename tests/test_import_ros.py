@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import gzip
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -48,7 +49,7 @@ def write_ros(path, trials, new=True):
 @pytest.fixture
 def main(monkeypatch):
     """cli.main with only the data-layer commands registered (other commands may not be importable yet)."""
-    monkeypatch.setattr(cli, "COMMANDS", {k: cli.COMMANDS[k] for k in ("validate", "import-ros")})
+    monkeypatch.setattr(cli, "COMMANDS", {k: cli.COMMANDS[k] for k in ("validate", "import-ros", "export")})
     return cli.main
 
 
@@ -104,7 +105,7 @@ def test_export_errors(tmp_path):
 def test_import_creates_then_extends_without_clobbering(tmp_path):
     out = tmp_path / "study"
     a = write_ros(tmp_path / "a.csv", [ros_trial(61), ros_trial(61)])
-    b = write_ros(tmp_path / "b.csv", [ros_trial(50)])
+    b = write_ros(tmp_path / "b.csv", [ros_trial(61)])
     first = import_ros([a], out, "R01", 1)
     assert [n for _, n in first.trials] == [1, 2]
     before = (out / "trials" / "R01.csv").read_bytes()
@@ -119,9 +120,9 @@ def test_import_creates_then_extends_without_clobbering(tmp_path):
     st = read_study(out)
     assert st.subjects == ["R01", "R02"]
     assert [(s, a) for s, a, _ in st.attempts("R01")] == [(1, 1), (1, 2), (1, 3), (2, 1)]
-    # protocol describes what was recorded: 2 sets, up to 3 attempts, 1 s long, the 50-sample trial 0.817 s
+    # the protocol: 2 sets, up to 3 attempts, 1 s long (the recordings' most common trial), two samples of tolerance
     assert st.protocol == {"sets": 2, "attempts_per_set": 3, "attempt_length": 1.0,
-                           "success": {"theta": 0.4, "theta_dot": 0.75}, "length_tolerance": 0.184}
+                           "success": {"theta": 0.4, "theta_dot": 0.75}, "length_tolerance": 0.033333}
     assert st.plant.speed_limit == 7.0 and st.plant.length == 2.0
 
 
@@ -139,12 +140,68 @@ def test_attempt_clash_is_refused_and_nothing_is_written(tmp_path):
 
 def test_explicit_protocol_rejects_a_short_trial(tmp_path):
     out = tmp_path / "study"
-    a = write_ros(tmp_path / "a.csv", [ros_trial(61), ros_trial(31)])
+    a = write_ros(tmp_path / "a.csv", [ros_trial(61), ros_trial(37)])
     with pytest.raises(InputError) as exc:
         import_ros([a], out, "R01", 1, attempt_length=1.0, length_tolerance=0.1)
-    assert str(exc.value) == (f"{out / 'trials' / 'R01.csv'}: set 1, attempt 2 (from row 63) lasts 0.5 s, shorter "
-                              f"than attempt_length 1 s minus length_tolerance 0.1 s in study.yaml.")
+    assert str(exc.value) == (f"{a}: trial 2 (rows 65-101) lasts 0.6 s, shorter than attempt_length 1 s "
+                              f"(--attempt-length) minus length_tolerance 0.1 s, yet not shorter than --min-duration "
+                              f"0.5 s, below which a trial is a fragment; raise --min-duration to drop it or give "
+                              f"the attempt length it was recorded with.")
     assert not out.exists()
+    # the same trial below --min-duration is a fragment: dropped and listed, the protocol unchanged
+    result = import_ros([a], out, "R01", 1, attempt_length=1.0, length_tolerance=0.1, min_duration=0.7)
+    assert [n for _, n in result.trials] == [1] and [tr.index for tr in result.fragments] == [2]
+    assert result.protocol["attempt_length"] == 1.0 and result.protocol["length_tolerance"] == 0.1
+
+
+def float32_trial(seconds, placeholder=True):
+    """A trial whose clock is stored as float32, as the simulator's is: 30 s comes out as 29.99999987 s."""
+    rows = ros_trial(int(round(seconds * 60)) + 1, placeholder=placeholder)
+    for r in rows[1 if placeholder else 0:]:
+        r[1] = float(np.float32(r[1]))
+    return rows
+
+
+def test_complete_float32_attempts_are_kept_and_restart_fragments_dropped(tmp_path, main, capsys):
+    """30 s attempts on a float32 clock, fragments of 3.2, 6.1 and 3.2 s left by restarts of the simulator."""
+    lab = tmp_path / "lab"
+    (lab / "day2").mkdir(parents=True)
+    write_ros(lab / "a.csv", [float32_trial(3.2), float32_trial(30)])
+    write_ros(lab / "day2" / "b.csv", [float32_trial(30), float32_trial(6.1)])
+    write_ros(lab / "day2" / "c.csv", [float32_trial(3.2), float32_trial(30), float32_trial(30)])
+    durations = [d for f in sorted(lab.rglob("*.csv")) for d in clock_segments(f)]
+    assert 29.9999998 < min(d for d in durations if d > 20) < 30.0          # float32: just short of 30 s
+    # one file of a fragment and a complete attempt: the attempt length is the complete one's
+    single = import_ros([lab / "a.csv"], tmp_path / "single", "R01")
+    assert single.protocol["attempt_length"] == 30.0 and [tr.index for tr in single.fragments] == [1]
+    for extra in ([], ["--attempt-length", "30"], ["--attempt-length", "30", "--length-tolerance", "0"]):
+        out = tmp_path / f"study{len(extra)}"
+        assert main(["import-ros", str(lab), "--subject", "R01", "--out", str(out), *extra]) == 0, capsys.readouterr()
+        printed = capsys.readouterr().out
+        protocol = yaml.safe_load((out / "study.yaml").read_text())["protocol"]
+        assert protocol["attempt_length"] == 30.0
+        assert protocol["length_tolerance"] == (0.0 if "0" in extra else 0.033333)
+        assert validate_study(out).attempts == 4
+        dropped = [line for line in printed.splitlines() if "-> dropped, a fragment" in line]
+        assert [line.split(": ")[0] for line in dropped] == [f"{lab / 'a.csv'} trial 1 (rows 3-195)",
+                                                           f"{lab / 'day2' / 'b.csv'} trial 2 (rows 1805-2171)",
+                                                           f"{lab / 'day2' / 'c.csv'} trial 1 (rows 3-195)"]
+        assert all("shorter than --min-duration 15 s" in line for line in dropped)
+
+
+def test_validate_names_where_the_tolerance_came_from(tmp_path, main, capsys):
+    out = tmp_path / "study"
+    import_ros([write_ros(tmp_path / "a.csv", [ros_trial(61)])], out, "R01")
+    assert main(["validate", str(out), "--tolerance", "0"]) == 0
+    capsys.readouterr()
+    (out / "study.yaml").write_text((out / "study.yaml").read_text().replace("attempt_length: 1.0", "attempt_length: 1.5"))
+    assert main(["validate", str(out), "--tolerance", "0.1"]) == 2
+    err = capsys.readouterr().err
+    assert err.splitlines()[0] == (f"ergimit validate: error: {out / 'trials' / 'R01.csv'}: set 1, attempt 1 (from row "
+                                   f"2) lasts 1 s, shorter than attempt_length 1.5 s minus length_tolerance 0.1 s "
+                                   f"(attempt_length in study.yaml, length_tolerance from --tolerance).")
+    assert main(["validate", str(out)]) == 2
+    assert "length_tolerance 0.033333 s in study.yaml." in capsys.readouterr().err
 
 
 def test_limits_the_recording_exceeds_are_widened_with_a_note(tmp_path):
@@ -174,9 +231,9 @@ def test_cli_import_then_validate(tmp_path, main, capsys):
     out = tmp_path / "study"
     assert main(["import-ros", str(a), "--subject", "R01", "--set", "1", "--out", str(out)]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert lines == [f"{a} trial 1 (from row 3): 61 samples, 1.000 s -> set 1, attempt 1 (placeholder row dropped)",
-                     f"{out / 'trials' / 'R01.csv'}: attempts written: 1; protocol: sets 1, attempts_per_set 1, "
-                     f"attempt_length 1 s, length_tolerance 0 s.",
+    assert lines == [f"{a} trial 1 (rows 3-63): 61 samples, 1.000 s -> set 1, attempt 1 (placeholder row dropped)",
+                     f"{out / 'trials' / 'R01.csv'}: attempts written: 1, fragments dropped: 0; protocol: sets 1, "
+                     f"attempts_per_set 1, attempt_length 1 s, length_tolerance 0.033333 s.",
                      f"{out}: study 'study' is valid: 1 subjects, 1 attempts, 61 rows."]
     assert main(["import-ros", str(a), "--subject", "R01", "--set", "1", "--attempt-start", "1",
                  "--out", str(out)]) == 2
@@ -188,27 +245,44 @@ def test_cli_import_then_validate(tmp_path, main, capsys):
 # --- the real recordings --------------------------------------------------------------------------------
 
 
-def clock_restarts(path):
-    """Trials in a raw export counted from the file itself: 1 + the times the simulation clock falls back."""
+def clock_segments(path):
+    """Durations of the trials of a raw export, read from the file itself: the simulation clock from one
+    fall-back to the next (the clock-0 placeholder row of newer files left out)."""
     with open(path) as fh:
         clock = [float(row["field.sys_time"]) for row in csv.DictReader(fh)]
-    return 1 + sum(b < a for a, b in zip(clock, clock[1:]))
+    segments, current = [], [clock[0]]
+    for a, b in zip(clock, clock[1:]):
+        if b < a:
+            segments.append(current)
+            current = []
+        current.append(b)
+    segments.append(current)
+    return [max(s) - min([c for c in s if c > 0] or s) for s in segments]
 
 
 @needs_real
-def test_all_real_recordings_import_into_a_valid_study(tmp_path, main, capsys):
+def test_every_real_recording_imports_in_one_command_without_fragments(tmp_path, main, capsys):
     out = tmp_path / "real"
-    sets = {1: sorted((REAL / "timed-10").glob("*.csv")), 2: sorted((REAL / "successes").glob("*.csv"))}
-    for set_, files in sets.items():
-        assert main(["import-ros", *map(str, files), "--subject", "R01", "--set", str(set_), "--out", str(out)]) == 0
-    capsys.readouterr()
+    assert main(["import-ros", str(REAL), "--subject", "R01", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
     report = validate_study(out)
     assert report.ok, report.errors
-    expected = {s: sum(clock_restarts(f) for f in files) for s, files in sets.items()}
-    assert expected == {1: 30, 2: 4}
+    # the trials counted from the files: clock fall-backs split a file; shorter than half the most common
+    # trial length (the default --min-duration) is a fragment of a restart
+    files = sorted(REAL.rglob("*.csv"))
+    segments = [d for f in files for d in clock_segments(f)]
+    common = Counter(round(d * 60) for d in segments).most_common()
+    minimum = max(n for n, c in common if c == common[0][1]) / 60 / 2
+    trials = sorted(d for d in segments if d >= minimum)
+    assert minimum == pytest.approx(5.0) and len(trials) == 30 and len(segments) - len(trials) == 4
     frame = read_study(out).trials("R01")
-    counts = frame.groupby("set")["attempt"].nunique().to_dict()
-    assert counts == expected and report.attempts == sum(expected.values())
+    durations = sorted(frame.groupby(["set", "attempt"])["t"].max())
+    assert report.attempts == len(trials) and durations == pytest.approx(trials, abs=1e-6)
+    assert min(durations) > minimum                                  # no fragment became an attempt
+    assert printed.count("-> dropped, a fragment") == 4
+    config = yaml.safe_load((out / "study.yaml").read_text())
+    assert config["protocol"]["length_tolerance"] == pytest.approx(2 / 60, abs=1e-6)   # never widened
+    assert config["protocol"]["attempt_length"] == pytest.approx(min(trials), abs=1e-6)
     firsts = frame.groupby(["set", "attempt"]).head(1)
     assert (firsts["t"] == 0).all()
     placeholder = (frame["t"] == 0) & (frame["theta"] == 0) & (frame["x"] == 0)
@@ -216,7 +290,6 @@ def test_all_real_recordings_import_into_a_valid_study(tmp_path, main, capsys):
     assert (np.abs(firsts["theta"] - np.pi) < 0.05).all()        # every attempt starts hanging
     assert frame["theta"].min() < -100                           # kept unwrapped (one swing-up spins ~50 turns)
     assert frame["u"].isna().all()
-    config = yaml.safe_load((out / "study.yaml").read_text())
     assert config["plant"]["speed_limit"] >= frame["x_dot"].abs().max()
     assert config["plant"]["track_half_length"] == 5.0 and frame["x"].abs().max() < 5.0
 
@@ -237,13 +310,100 @@ def test_u0_is_the_negated_previous_velocity_step_not_a_command():
 def test_committed_example_study_validates():
     report = validate_study(EXAMPLE)
     assert report.ok, report.errors
-    assert report.subjects == ["R01"] and report.attempts == 34
+    assert report.subjects == ["R01"] and report.attempts == 30
+    protocol = yaml.safe_load((EXAMPLE / "study.yaml").read_text())["protocol"]
+    assert protocol["length_tolerance"] == 0.033333 and protocol["attempt_length"] < 10.0
 
 
 @needs_real
 def test_committed_example_is_what_the_importer_builds(tmp_path):
     out = tmp_path / "example-real-operator"
-    import_ros(sorted((REAL / "timed-10").glob("*.csv")), out, "R01", 1, gzip=True)
-    import_ros(sorted((REAL / "successes").glob("*.csv")), out, "R01", 2)
+    import_ros([REAL / "timed-10", REAL / "successes"], out, "R01", gzip=True)
     for name in ("study.yaml", "participants.csv", "trials/R01.csv.gz"):
         assert (out / name).read_bytes() == (EXAMPLE / name).read_bytes(), name
+
+
+# --- from a study folder to the trajectories `learn` takes ------------------------------------------------
+
+
+def test_export_one_attempt_a_set_or_a_subject(tmp_path, main, capsys):
+    from ergimit.systems import load_plant
+    from ergimit.trajectories import read_trajectory
+
+    study = tmp_path / "study"
+    import_ros([write_ros(tmp_path / "a.csv", [ros_trial(61), ros_trial(61, x0=-1.0)])], study, "R01", 1)
+    import_ros([write_ros(tmp_path / "b.csv", [ros_trial(61, x0=2.0)])], study, "R01", 2)
+    one = tmp_path / "one.csv"
+    assert main(["export", str(study), "--subject", "R01", "--set", "1", "--attempt", "2", "--out", str(one)]) == 0
+    assert one.read_text().splitlines()[0] == "t,theta,theta_dot,x,x_dot,u"
+    traj = read_trajectory(one)
+    rows = [r for s, a, r in read_study(study).attempts("R01") if (s, a) == (1, 2)][0]
+    assert np.array_equal(traj.t, rows["t"]) and np.array_equal(traj.states[:, 2], rows["x"])
+    assert np.isnan(traj.u).all()
+    assert main(["export", str(study), "--subject", "R01", "--out", str(tmp_path / "all")]) == 0
+    assert sorted(p.name for p in (tmp_path / "all").iterdir()) == ["R01_s1a1.csv", "R01_s1a2.csv", "R01_s2a1.csv"]
+    assert (tmp_path / "all" / "R01_s1a2.csv").read_bytes() == one.read_bytes()
+    assert main(["export", str(study), "--subject", "R01", "--set", "2", "--out", str(tmp_path / "set2")]) == 0
+    assert [p.name for p in (tmp_path / "set2").iterdir()] == ["R01_s2a1.csv"]
+    capsys.readouterr()
+    for argv, message in (
+            (["--attempt", "1"], "--attempt 1: give its --set too (attempts are numbered within a set)."),
+            (["--set", "3"], f"{study / 'trials' / 'R01.csv'}: subject 'R01' has no set 3."),
+            (["--set", "1", "--attempt", "9"], f"{study / 'trials' / 'R01.csv'}: subject 'R01' has no set 1, attempt 9.")):
+        out = tmp_path / "refused.csv"
+        assert main(["export", str(study), "--subject", "R01", *argv, "--out", str(out)]) == 2
+        assert capsys.readouterr().err == f"ergimit export: error: {message}\n" and not out.exists()
+    # --plant of reconstruct (load_plant) takes the study folder or its study.yaml
+    assert load_plant(study) == load_plant(study / "study.yaml") == read_study(study).plant
+
+
+# --- the pipeline on an imported study --------------------------------------------------------------------
+
+
+def pipeline(work, *args, timeout=900):
+    import subprocess
+    import sys
+
+    return subprocess.run([sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile"), "--directory", str(work),
+                           *args], cwd=REPO, capture_output=True, text=True, timeout=timeout)
+
+
+def job_counts(stdout):
+    """rule -> count of a dry run's job table."""
+    table = stdout.split("Job stats:", 1)[1].split("total", 1)[0]
+    return {w[0]: int(w[1]) for w in (ln.split() for ln in table.splitlines()) if len(w) == 2 and w[1].isdigit()}
+
+
+def test_a_users_study_runs_its_own_analysis_only(tmp_path):
+    out = pipeline(tmp_path, "--dry-run", "--config", f"raw_dir={EXAMPLE}", f"results_dir={tmp_path / 'results'}")
+    assert out.returncode == 0, out.stderr[-3000:]
+    jobs = job_counts(out.stdout)
+    assert jobs["validate_study"] == 2 and jobs["select_demos"] == 2 and "simulate_study" not in jobs
+    assert not [rule for rule in jobs if rule.startswith("arm_")], jobs
+    embedded = pipeline(tmp_path, "--dry-run", "--config", f"results_dir={tmp_path / 'results'}")
+    assert embedded.returncode == 0 and "arm_run" in job_counts(embedded.stdout)   # `all` of the embedded study
+
+
+@needs_real
+def test_the_imported_real_recordings_are_analysed_by_the_pipeline(tmp_path, main, capsys):
+    study = tmp_path / "real"
+    assert main(["import-ros", str(REAL), "--subject", "R01", "--out", str(study)]) == 0
+    capsys.readouterr()
+    config = tmp_path / "one-set.yaml"          # one set: positives and negatives both from set 1
+    config.write_text("selection:\n  positives: {set: 1, count: 3, require_success: true}\n"
+                      "  negatives: {set: 1, count: 3}\nreconstruction: {duration: 15.0, seeds: [0, 1]}\n")
+    results = tmp_path / "results"
+    common = ["--cores", "2", "--configfile", str(config), "--config", f"raw_dir={study}", f"results_dir={results}"]
+    dry = pipeline(tmp_path, "--dry-run", *common)
+    assert dry.returncode == 0, dry.stderr[-3000:]
+    assert not [rule for rule in job_counts(dry.stdout) if rule.startswith("arm_")]
+    done = pipeline(tmp_path, *common)
+    assert done.returncode == 0, done.stderr[-3000:]
+    selection = pd.read_csv(results / "selection" / "R01" / "selection.csv", dtype=str, keep_default_na=False)
+    positives = selection[selection["role"] == "positive"]
+    assert len(positives) == 3 and (positives["set"] == "1").all()
+    assert (results / "definitions" / "R01" / "posonly.json").is_file()
+    metrics = pd.read_csv(results / "metrics.csv", dtype={"subject": str})
+    assert {"R01", "expert"} <= set(metrics["subject"])
+    assert (results / "summary.md").read_text().startswith("# Study summary: real")
+    assert not (results / "arm").exists()

@@ -35,7 +35,7 @@ rule report_index:
         stats=stats_tables,
         tables=[selection_table(s) for s in ALL_SUBJECTS],
         figures=multiext(f"{R}/figures/fig", "4.png", "2.png", "3.png"),
-        arm_figures=multiext(f"{R}/arm/figures/fig", "5.png", "6.png"),
+        arm_figures=multiext(f"{R}/arm/figures/fig", "5.png", "6.png") if config["raw_dir"] is None else [],
         example=f"{R}/figures/fig3.json",
         summary=f"{R}/summary.md",
         study=STUDY["study"],
@@ -62,7 +62,7 @@ rule summarize:
         reconstructions=lambda wildcards: [d for s in SUBJECTS for d in reconstruction_dirs(s)],
         validated=f"{R}/validated/study.json",
         study=STUDY["study"],
-        arm=f"{R}/arm/summary.md",
+        arm=[f"{R}/arm/summary.md"] if config["raw_dir"] is None else [],   # a user's study has no arm part
     output:
         report(f"{R}/summary.md", caption="../report/summary.rst", category="1. Summary"),
     params:
