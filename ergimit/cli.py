@@ -70,16 +70,21 @@ EXAMPLES = {
                "--study results/study --out S01/metrics.csv",
     "stats": "python -m ergimit stats metrics.csv --validated validated.json --out-comparisons comparisons.csv "
              "--out-subjects subjects.csv",
+    "stats-review": "python -m ergimit stats-review metrics.csv --validated validated.json "
+                    "--out-equivalence equivalence.csv --out-bootstrap bootstrap.csv --out-mixed mixed_model.csv "
+                    "--out-power power.csv",
+    "stats-learning": "python -m ergimit stats-learning results/study --validated validated.json "
+                      "--out-attempts attempts.csv --out-learning learning.csv",
     "figures": "python -m ergimit figures --study results/study --expert-definition expert.json "
                "--expert-reconstructions expert/ --example-selection S01/selection.csv --values subjects.csv "
-               "--comparisons comparisons.csv --out fig2.png fig3.png fig4.png",
+               "--metrics metrics.csv --comparisons comparisons.csv --out fig2.png fig3.png fig4.png --out-example fig3.json",
     "subject-figures": "python -m ergimit subject-figures --study results/study --selection S01/selection.csv "
                        "--out-demos S01/demos.png --out-definitions S01/definitions.png",
     "report": "python -m ergimit report --selection S01/selection.csv --metrics S01/metrics.csv "
-              "--figures S01/demos.png S01/definitions.png --out S01.html",
+              "--figures S01/demos.png S01/definitions.png --study results/study --out S01.html",
     "report-index": "python -m ergimit report-index --pages S01.html --selection S01/selection.csv "
-                    "--values subjects.csv --comparisons comparisons.csv --figures fig4.png fig2.png fig3.png "
-                    "--summary summary.md --out index.html",
+                    "--values subjects.csv --figures fig4.png fig2.png fig3.png --stats comparisons.csv "
+                    "--summary summary.md --study results/study --out index.html",
     "sweep-summary": "python -m ergimit sweep-summary --table sweep.tsv --metrics a/metrics.csv b/metrics.csv "
                      "--out-csv sweep.csv --out-figure sweep.png",
     "summarize": "python -m ergimit summarize --comparisons comparisons.csv --values subjects.csv "
