@@ -11,6 +11,7 @@ from .errors import InputError
 # name -> (module, one-line help). Each module defines add_arguments(parser) and run(args) -> int.
 COMMANDS = {
     "learn": ("ergimit.commands.learn", "learn a task definition (JSON) from positive and negative demos"),
+    "learn-subject": ("ergimit.commands.learn_subject", "learn all of a subject's task definitions from its selection.csv"),
     "reconstruct": ("ergimit.commands.reconstruct", "run ergodic MPC on a task definition and write the run"),
     "evaluate": ("ergimit.commands.evaluate", "success time and ergodic metric of a cart-pole run (JSON)"),
     "arm-demos": ("ergimit.commands.arm_demos", "record the paper's arm demonstration set with a scripted operator"),

@@ -34,6 +34,7 @@ set-resources:
   validate_study:  {runtime: 5,  mem_mb: 2000, cpus_per_task: 1}
   calibrate:       {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   select_demos:    {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+  learn_subject:   {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   learn:           {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   reconstruct:     {runtime: 15, mem_mb: 1000, cpus_per_task: 1}
   evaluate:        {runtime: 10, mem_mb: 2000, cpus_per_task: 1}

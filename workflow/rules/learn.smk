@@ -1,4 +1,36 @@
-"""Task definitions per subject (posonly, negonly, posneg) and the expert's, by `ergimit learn`."""
+"""Task definitions per subject (posonly, negonly, posneg) and the expert's.
+
+A subject whose selection allows all three definitions learns them in one job (`ergimit learn-subject`:
+one interpreter start instead of three). Snakemake tries rule learn_subject first (ruleorder); for a
+subject short of demos (and the expert) its input names a file no rule makes, so Snakemake falls back to
+rule learn, one definition a job. Both write the same bytes for the same demos."""
+
+import os
+
+
+ruleorder: learn_subject > learn
+
+
+rule learn_subject:
+    input:
+        # selection.csv if it allows every subject definition, else a file no rule makes (falls back to learn)
+        table=lambda wildcards: selection_table(wildcards.subject) + (
+            "" if definitions(wildcards.subject) == list(SUBJECT_DEFINITIONS) else ".short-of-demos"),
+        demos=f"{R}/selection/{{subject}}/demos",
+    output:
+        [f"{R}/definitions/{{subject}}/{d}.json" for d in SUBJECT_DEFINITIONS],
+    params:
+        definitions=" ".join(SUBJECT_DEFINITIONS),
+        out=lambda wildcards, output: os.path.dirname(output[0]),
+        weight=config["learning"]["negative_weight"],
+        features=FEATURES,
+    log:
+        f"{LOGS}/learn/{{subject}}.log",
+    conda:
+        ENV
+    shell:
+        "python -m ergimit learn-subject {input.table} --definitions {params.definitions}"
+        " --negative-weight {params.weight} {params.features} --out-dir {params.out} > {log} 2>&1"
 
 
 rule learn:
