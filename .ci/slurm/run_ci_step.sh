@@ -2,7 +2,8 @@
 # CI step: the study pipeline run through a real single-node SLURM cluster writes the same tables,
 # byte for byte, as a local `--cores 2` run, and a failing rule fails a SLURM run (toy workflow).
 #
-#   bash .ci/slurm/run_ci_step.sh [SNAKEMAKE CONFIG ARGS...]   (default: --configfile config/small.yaml)
+#   bash .ci/slurm/run_ci_step.sh [SNAKEMAKE CONFIG ARGS...]   (default: --configfile .ci/slurm/config.yaml,
+#   every rule of the study at the smallest size: the step proves SLURM, not the science)
 #
 # The configuration arguments must not contain --config: the step adds `--config results_dir=PATH`
 # (a second --config would replace the first). Environment:
@@ -21,7 +22,7 @@ STEP_TIMEOUT=${CI_SLURM_STEP_TIMEOUT:-720}
 REQUIRED=${REQUIRED_TABLES:-metrics.csv stats/comparisons.csv}
 START=$(date +%s)
 DEADLINE=$((START + STEP_TIMEOUT))
-if [ $# -gt 0 ]; then CONFIG=("$@"); else CONFIG=(--configfile config/small.yaml); fi
+if [ $# -gt 0 ]; then CONFIG=("$@"); else CONFIG=(--configfile .ci/slurm/config.yaml); fi
 
 say() { echo "ci-slurm: $*"; }
 fail() { echo "ci-slurm: FAIL: $*" >&2; exit 1; }
