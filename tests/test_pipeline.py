@@ -179,11 +179,16 @@ def test_a_bad_config_gives_one_clear_message(tmp_path, setting, message):
 
 @pytest.mark.slow
 def test_a_killed_clean_run_restarts_to_the_same_bytes(work, results, tmp_path):
-    """A second clean run, killed (SIGKILL) while reconstructing and restarted, writes the same tables."""
+    """A second clean run, killed (SIGKILL) while reconstructing and restarted, writes the same tables.
+    It builds the cart-pole tables and figures only: summary.md needs the arm branch, which a kill during
+    the reconstructions does not touch (summary.md's rerun bytes: test_rerun_of_removed_outputs)."""
     other = tmp_path / "other"
     other.mkdir()
+    compared = ("metrics.csv", "stats/comparisons.csv", "stats/subjects.csv", "selection/S01/selection.csv",
+                "figures/fig2.png", "figures/fig4.pdf")
+    targets = [other / "results" / p for p in compared if not p.startswith("selection/")]
     cmd = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"), "--directory", str(other),
-           *small_args(other)]
+           *small_args(other, targets=targets)]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
     deadline = time.time() + 300
     started = other / "results" / "reconstructions"      # a reconstruct job is running or done
@@ -194,10 +199,10 @@ def test_a_killed_clean_run_restarts_to_the_same_bytes(work, results, tmp_path):
         os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
     assert killed, "the run finished before it could be killed"
-    assert snakemake(other, "--unlock", *small_args(other)).returncode == 0
-    out = snakemake(other, *small_args(other))
+    assert snakemake(other, "--unlock", *small_args(other, targets=targets)).returncode == 0
+    out = snakemake(other, *small_args(other, targets=targets))
     assert out.returncode == 0, out.stderr[-3000:]
-    for p in TABLES + ("selection/S01/selection.csv", "figures/fig2.png", "figures/fig4.pdf"):
+    for p in compared:
         assert (other / "results" / p).read_bytes() == (results / p).read_bytes(), f"{p} differs"
     for a in sorted((results / "reconstructions").rglob("*.csv")):
         assert (other / "results" / a.relative_to(results)).read_bytes() == a.read_bytes(), a
