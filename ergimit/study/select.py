@@ -23,11 +23,14 @@ import csv
 import io
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import InputError
 from ..evaluation import SUCCESS_THETA, SUCCESS_THETA_DOT, success_time
 from ..trajectories import atomic_write_text, write_trajectory
-from .format import Study, attempt_trajectory
+
+if TYPE_CHECKING:   # reading a study needs pandas and the plant (numba); reading a selection does not
+    from .format import Study
 
 EXPERT = "expert"  # the expert study's one subject; its definition is learned from its positives alone
 SELECTION_COLUMNS = ("subject", "role", "rank", "set", "attempt", "item", "success_time_s", "duration_s",
@@ -133,6 +136,8 @@ def study_success(study: Study) -> tuple[float, float]:
 
 def subject_attempts(study: Study, subject: str):
     """(Attempt, Trajectory) of each of a subject's attempts, success judged by the study's protocol."""
+    from .format import attempt_trajectory
+
     theta, theta_dot = study_success(study)
     for s, a, rows in study.attempts(subject):
         labels = set(rows["label"]) if "label" in rows.columns else {""}
