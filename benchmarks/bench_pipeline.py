@@ -179,7 +179,8 @@ def git(*args: str) -> str:
 
 def parse_args(argv=None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--target", default="all", help="Snakemake target (default: all, the whole study)")
+    parser.add_argument("--target", default="all",
+                        help="Snakemake target rule (default: all, the whole study); each run has its own results folder")
     parser.add_argument("--configfile", default="config/config.yaml",
                         help="config file; a relative path is taken in each tree (default config/config.yaml)")
     parser.add_argument("--cores", default="2")
