@@ -158,11 +158,15 @@ def test_a_bad_study_stops_before_anything_downstream(results, tmp_path):
     (study / "study.yaml").write_text((study / "study.yaml").read_text().replace("sample_rate: 60.0", "sample_rate: -60"))
     work = tmp_path / "work"
     work.mkdir()
-    out = snakemake(work, *small_args(work, f"raw_dir={study}"))
+    # the session's expert and a cart-pole target: the validations are the first jobs (no arm branch beside them)
+    out = snakemake(work, *small_args(work, f"raw_dir={study}", f"expert_dir={results / 'raw' / 'expert'}",
+                                      targets=[work / "results" / "metrics.csv"]))
     assert out.returncode != 0
     assert "Error in rule validate_study" in out.stdout + out.stderr
     assert "sample_rate" in out.stderr                     # the validator's message reaches the console
-    assert not (work / "results" / "selection").exists()
+    selected = work / "results" / "selection"                # the expert is another study: it may go on
+    study_selected = [p.name for p in selected.iterdir() if p.name != "expert"] if selected.exists() else []
+    assert study_selected == []
 
 
 @pytest.mark.parametrize("setting, message", [
