@@ -15,6 +15,7 @@ from .errors import InputError
 # A user's commands, listed first by `--help` in this order.
 USER_COMMANDS = {
     "learn": ("ergimit.commands.learn", "learn a task definition (JSON) from positive and negative demos"),
+    "learn-subject": ("ergimit.commands.learn_subject", "learn all of a subject's task definitions from its selection.csv"),
     "reconstruct": ("ergimit.commands.reconstruct", "run ergodic MPC on a task definition and write the run"),
     "evaluate": ("ergimit.commands.evaluate", "success time and ergodic metric of a cart-pole run (JSON)"),
     "validate": ("ergimit.commands.validate", "check a raw study folder (study.yaml, participants.csv, trials/)"),
