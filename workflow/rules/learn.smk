@@ -20,8 +20,10 @@ rule learn_subject:
     output:
         [f"{R}/definitions/{{subject}}/{d}.json" for d in SUBJECT_DEFINITIONS],
     params:
+        results=results_folder,
+        table=lambda wildcards, input: from_results(input.table),
         definitions=" ".join(SUBJECT_DEFINITIONS),
-        out=lambda wildcards, output: os.path.dirname(output[0]),
+        out=lambda wildcards, output: from_results(os.path.dirname(output[0])),
         weight=config["learning"]["negative_weight"],
         features=FEATURES,
     log:
@@ -29,8 +31,9 @@ rule learn_subject:
     conda:
         ENV
     shell:
-        "python -m ergimit learn-subject {input.table} --definitions {params.definitions}"
-        " --negative-weight {params.weight} {params.features} --out-dir {params.out} > {log} 2>&1"
+        # from the results folder, as rule learn: the definitions record their demos' paths relative to it
+        "(cd {params.results:q} && python -m ergimit learn-subject {params.table} --definitions {params.definitions}"
+        " --negative-weight {params.weight} {params.features} --out-dir {params.out}) > {log} 2>&1"
 
 
 rule learn:
