@@ -82,6 +82,42 @@ def double_integrator_h(x, p, out):
         out[n + i, i] = 1.0
 
 
+# ---------------------------------------------------------------------------------------------
+# Braking room: the one formula for a position limit on a double-integrator axis (the cart on its
+# track, the arm's end effector in its box, a keep-out's side). Used by the controller's barrier
+# functions, the simulated operators and the recorder alike.
+# ---------------------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def stopping_point(pos, vel, a):
+    """Where an axis moving at vel stops when braking at a: pos + vel |vel| / (2 a)."""
+    return pos + vel * abs(vel) / (2.0 * a)
+
+
+@njit(cache=True)
+def braking_room(pos, vel, edge, a):
+    """h = room left before an upper limit `edge` minus the braking distance at a: edge - stopping point."""
+    return edge - stopping_point(pos, vel, a)
+
+
+@njit(cache=True)
+def braking_bound(pos, vel, edge, a, dt, alpha):
+    """Largest acceleration u, held over dt, that keeps h(x_{k+1}) >= (1 - alpha) h(x_k), h = braking_room.
+
+    The step is exact for constant u: pos' = pos + (vel + vel') dt / 2, vel' = vel + u dt, so the
+    condition pos' + vel'|vel'| / (2a) <= edge' (edge' = edge - (1 - alpha) h(x_k)) is solved for vel'.
+    alpha = 1 is the hard filter h(x_{k+1}) >= 0 (a discrete-time control barrier function).
+    """
+    edge_eff = edge - (1.0 - alpha) * braking_room(pos, vel, edge, a)
+    c0 = pos + vel * dt / 2.0 - edge_eff
+    if c0 <= 0.0:
+        vn = a * (-dt / 2.0 + np.sqrt(dt * dt / 4.0 - 2.0 * c0 / a))
+    else:
+        vn = a * (dt / 2.0 - np.sqrt(dt * dt / 4.0 + 2.0 * c0 / a))
+    return (vn - vel) / dt
+
+
 def _make_rk4(f):
     @njit(cache=True)
     def rk4_step(x, u, p, dt, out):

@@ -64,19 +64,19 @@ def test_same_seed_same_run():
     assert np.array_equal(a.states, b.states) and np.array_equal(a.u, b.u, equal_nan=True)
 
 
-@pytest.mark.parametrize("t_past", [0.0, 10.0])
-def test_adjoint_gives_the_gradient_of_the_cost_with_memory(t_past):
-    """dJ/du_j from the adjoint (ergodic factor 2q/(t_i+T)) matches finite differences of the rollout cost."""
+@pytest.mark.parametrize("t_past,eta", [(0.0, 0.0), (10.0, 0.0), (0.0, 0.3), (10.0, 0.3)])
+def test_adjoint_gives_the_gradient_of_the_cost_with_memory(t_past, eta):
+    """dJ/du_j from the adjoint (ergodic factor 2q/(t_i+T), running density term eta) matches finite
+    differences of the rollout cost."""
     from ergimit.control import kernels
-    from ergimit.control.sac import per_dimension_inv_h
+    from ergimit.control.sac import make_spec
 
     plant, d = load_plant(), upright()
     b = d.basis
     N, dt, q = 240, 1 / 120, 1e3  # fine steps: the Euler adjoint converges to the exact gradient
-    spec = (np.array([0, 1]), np.asarray(d.space.lo), b.L.copy(), np.array([True, False]), per_dimension_inv_h(b),
-            b.Lambda_k.copy(), d.phi_k.copy())
+    spec = make_spec(d, [0, 1], density_weight=eta)
     barrier = (np.array([2]), np.array([-1.0]), np.array([1.0]), np.array([20.0]))
-    lim = np.array([[2, 3, -4.95, 4.95, 7.0, 20.0]])
+    lim = np.array([[2, 3, -4.95, 4.95, 7.0, 20.0, 1.0]])
     R = np.array([0.01])
     rng = np.random.default_rng(0)
     c_past = b.c_k(np.linspace(0, 1, 50), np.column_stack([rng.uniform(-3, 3, 50), rng.uniform(-5, 5, 50)]))

@@ -8,7 +8,8 @@ kernel serves them all.
 import numpy as np
 from numba import njit
 
-from ..systems import (cartpole_dfdx, cartpole_f, cartpole_h, double_integrator_dfdx,
+from . import cbf
+from ..systems import (braking_bound, cartpole_dfdx, cartpole_f, cartpole_h, double_integrator_dfdx,
                        double_integrator_f, double_integrator_h)
 
 SYSTEM_IDS = {"cartpole": 0, "double_integrator": 1}
@@ -139,19 +140,11 @@ def _contract(w, cos_t, dsin_t, i, work):
 
 
 @njit(cache=True, fastmath=True)
-def _brake_bound(x, v, X, a, dt):
-    """Largest u that keeps x + stopping distance <= X after one step (u = acceleration, max decel a)."""
-    c0 = x + v * dt / 2.0 - X
-    if c0 <= 0.0:
-        vn = a * (-dt / 2.0 + np.sqrt(dt * dt / 4.0 - 2.0 * c0 / a))
-    else:
-        vn = a * (dt / 2.0 - np.sqrt(dt * dt / 4.0 + 2.0 * c0 / a))
-    return (vn - v) / dt
-
-
-@njit(cache=True, fastmath=True)
 def _limit(x, u, lim, dt, out):
-    """Clip the command u into the limits at state x; lim rows: [pos_idx, vel_idx, lo, hi, vmax, amax]."""
+    """Clip the command u into the limits at state x; lim rows: [pos_idx, vel_idx, lo, hi, vmax, amax, alpha].
+
+    The position limits are discrete-time barrier functions with braking room (systems.braking_bound).
+    """
     for i in range(u.shape[0]):
         pos = int(lim[i, 0])
         vel = int(lim[i, 1])
@@ -163,8 +156,8 @@ def _limit(x, u, lim, dt, out):
             lo = max(lo, (-lim[i, 4] - v) / dt)
             hi = min(hi, (lim[i, 4] - v) / dt)
             if pos >= 0:
-                hi = min(hi, _brake_bound(x[pos], v, lim[i, 3], amax, dt))
-                lo = max(lo, -_brake_bound(-x[pos], -v, -lim[i, 2], amax, dt))
+                hi = min(hi, braking_bound(x[pos], v, lim[i, 3], amax, dt, lim[i, 6]))
+                lo = max(lo, -braking_bound(-x[pos], -v, -lim[i, 2], amax, dt, lim[i, 6]))
                 if hi < -amax:
                     hi = -amax
                 if lo > amax:
@@ -179,6 +172,24 @@ def _limit(x, u, lim, dt, out):
         if v > hi:
             v = hi
         out[i] = v
+
+
+@njit(cache=True, fastmath=True)
+def _safe(x, u, lim, spec, dt, out):
+    """The command that is applied: u within the limits, then projected onto the barrier conditions of
+    the declared and learned safety sets (spec[8:11], see ergimit.control.cbf), then limited again."""
+    _limit(x, u, lim, dt, out)
+    if spec[8].shape[0] == 0 and spec[9].shape[0] == 0:
+        return
+    m = u.shape[0]
+    lo = np.empty(m)
+    hi = np.empty(m)
+    _limit(x, np.full(m, -np.inf), lim, dt, lo)
+    _limit(x, np.full(m, np.inf), lim, dt, hi)
+    for _ in range(cbf.PASSES):
+        cbf.project_keep_outs(x, out, spec[8], dt, lo, hi)
+        if spec[9].shape[0] > 0:
+            cbf.project_learned(x, out, spec, dt, lo, hi)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -202,7 +213,7 @@ def _running_cost(x, u, R, bar_idx, bar_lo, bar_hi, bar_w):
 
 @njit(cache=True, fastmath=True)
 def _features_and_tables(x, spec, z, dz, cos_t, dsin_t):
-    feat_idx, lo, L, periodic, inv_hd, Lam, phi = spec
+    feat_idx, lo, L, periodic, inv_hd = spec[0], spec[1], spec[2], spec[3], spec[4]
     _feature_z(x, feat_idx, lo, L, periodic, z, dz)
     _trig_table(z, dz, inv_hd, cos_t, dsin_t)
 
@@ -231,16 +242,23 @@ def rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, sta
     tmp = np.empty(ns)
     ua = np.empty(m)
     bar_idx, bar_lo, bar_hi, bar_w = barrier
+    wd = 2.0 * q * spec[7] / (t_past + N * dt)  # running density term, see adjoint
+    phi = spec[6]
     for j in range(start, N):
-        _limit(X[j], U[j], lim, dt, ua)
+        _safe(X[j], U[j], lim, spec, dt, ua)
         Uact[j, :] = ua
         J_prefix[j + 1] = J_prefix[j] + dt * _running_cost(X[j], ua, R, bar_idx, bar_lo, bar_hi, bar_w)
         _rk4(sys_id, X[j], ua, p, dt, X[j + 1], k1, k2, k3, k4, tmp)
         _features_and_tables(X[j + 1], spec, z, dz, cos_t, dsin_t)
         ck_prefix[j + 1, :] = ck_prefix[j, :]
         _accumulate_F(cos_t, dt, work, ck_prefix[j + 1])
+        if wd != 0.0:
+            dens = 0.0
+            for r in range(M):
+                dens += phi[r] * work[r]
+            if dens < 0.0:
+                J_prefix[j + 1] -= wd * dens
     Lam = spec[5]
-    phi = spec[6]
     total = t_past + N * dt
     eps = 0.0
     for r in range(M):
@@ -253,7 +271,9 @@ def rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, sta
 def adjoint(sys_id, p, X, Uact, dt, spec, ck, t_past, q, barrier, rho):
     """Backward Euler sweep of rho_dot = -dl/dx - (df/dx)^T rho, rho(T) = 0; ck is the full-window average.
 
-    The ergodic part of dl/dx is (2q / (t_i + T)) sum_k Lambda_k (c_k - phi_k) grad F_k(x).
+    The ergodic part of dl/dx is (2q / (t_i + T)) sum_k Lambda_k (c_k - phi_k) grad F_k(x); the running
+    density term (2q eta / (t_i + T)) max(-phi(x), 0) (spec[7] = eta) adds -(2q eta / (t_i + T)) phi_k to its
+    weights where phi(x) < 0.
     """
     N = Uact.shape[0]
     ns = X.shape[1]
@@ -267,6 +287,10 @@ def adjoint(sys_id, p, X, Uact, dt, spec, ck, t_past, q, barrier, rho):
     coef = 2.0 * q / (t_past + N * dt)
     for r in range(M):
         w[r] = coef * Lam[r] * (ck[r] - phi[r])
+    eta = spec[7]
+    wneg = np.empty(M)
+    for r in range(M):
+        wneg[r] = w[r] - coef * eta * phi[r]
     cos_t = np.empty((n, K1))
     dsin_t = np.empty((n, K1))
     work = np.empty(M)
@@ -280,8 +304,11 @@ def adjoint(sys_id, p, X, Uact, dt, spec, ck, t_past, q, barrier, rho):
         for i in range(ns):
             lx[i] = 0.0
         _features_and_tables(x, spec, z, dz, cos_t, dsin_t)
+        wx = w
+        if eta != 0.0 and _contract(phi, cos_t, dsin_t, -1, work) < 0.0:
+            wx = wneg
         for i in range(n):
-            lx[feat_idx[i]] += _contract(w, cos_t, dsin_t, i, work)
+            lx[feat_idx[i]] += _contract(wx, cos_t, dsin_t, i, work)
         for b in range(bar_idx.shape[0]):
             s = x[bar_idx[b]]
             if s > bar_hi[b]:
@@ -355,7 +382,7 @@ def sac_plan(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, gam
         s = bu1 + alpha_d
         for i in range(m):
             u2[i] = (b[i] / R[i]) * s / (1.0 + bRb)
-        _limit(X[j], u2, lim, dt, u2)
+        _safe(X[j], u2, lim, spec, dt, u2)
         dJ = 0.0
         norm = 0.0
         for i in range(m):
@@ -427,7 +454,7 @@ def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, replan_every, U0, lim,
                                  lam0, omega, max_backtracks)
             if ok:
                 accepted += 1
-        _limit(x, U[0], lim, dt, ua)
+        _safe(x, U[0], lim, spec, dt, ua)
         h = dt / substeps
         for sub in range(substeps):
             row = step * substeps + sub

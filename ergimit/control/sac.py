@@ -17,7 +17,7 @@ import numpy as np
 from ..definitions import TaskDefinition
 from ..systems import CartPole, DoubleIntegrator
 from ..trajectories import Trajectory
-from . import kernels
+from . import cbf, kernels
 
 
 @dataclass(frozen=True)
@@ -40,6 +40,8 @@ class SACConfig:
     q_per_horizon: bool = True     # scale q by (t_i + T) / T: constant authority as memory grows
     explore: float = 1.0           # std of the seeded initial nominal control (breaks symmetry)
     track_soft_margin: float = 3.5  # m (cart-pole): the barrier starts this far inside the track end
+    density_weight: float = 0.5    # eta: running density term -(2 q eta / (t_i + T)) phi(x) (docs/engine.md)
+    wall_alpha: float = 1.0        # alpha of the walls' barrier h(x_k+1) >= (1 - alpha) h(x_k) (1: hard filter)
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -59,7 +61,7 @@ def _limits_and_barriers(plant, space, cfg: SACConfig, bounds=None):
     """Rows of command limits and state barriers for a system (see kernels._limit)."""
     if isinstance(plant, CartPole):
         X = plant.track_half_length - 0.05
-        lim = np.array([[2, 3, -X, X, plant.speed_limit, plant.accel_limit]], float)
+        lim = np.array([[2, 3, -X, X, plant.speed_limit, plant.accel_limit, cfg.wall_alpha]], float)
         soft = plant.track_half_length - cfg.track_soft_margin
         vsoft = 0.9 * plant.speed_limit
         td = space.hi[space.names.index("theta_dot")] if "theta_dot" in space.names else np.inf
@@ -73,7 +75,7 @@ def _limits_and_barriers(plant, space, cfg: SACConfig, bounds=None):
             lo_b, hi_b = bounds[i] if bounds is not None else (
                 (space.lo[space.names.index(name)], space.hi[space.names.index(name)])
                 if name in space.names else (-np.inf, np.inf))
-            rows.append([i, d + i, lo_b, hi_b, plant.speed_limit, plant.accel_limit])
+            rows.append([i, d + i, lo_b, hi_b, plant.speed_limit, plant.accel_limit, cfg.wall_alpha])
             if np.isfinite(lo_b):
                 bar.append((i, lo_b, hi_b))
             bar.append((d + i, -0.9 * plant.speed_limit, 0.9 * plant.speed_limit))
@@ -88,12 +90,27 @@ def per_dimension_inv_h(basis) -> np.ndarray:
     return 1.0 / np.where(k == 0, np.sqrt(L), np.sqrt(L / 2.0))
 
 
+def make_spec(definition: TaskDefinition, feat_idx, density_weight: float = 0.0, safety=None, plant=None):
+    """The kernels' task tuple: basis tables, phi_k, the density weight eta and the packed safety sets."""
+    space, basis = definition.space, definition.basis
+    feat_idx = np.asarray(feat_idx, np.int64)
+    if safety:
+        rows, avoid, params = cbf.pack(safety, plant, basis.Lambda_k.shape[0], feat_idx)
+    else:
+        rows, avoid, params = (np.zeros((0, cbf.ROW)), np.zeros((0, basis.Lambda_k.shape[0])),
+                               np.zeros(3 + 2 * len(feat_idx)))
+    return (feat_idx, np.asarray(space.lo, float), basis.L.copy(), np.asarray(space.periodic, np.bool_),
+            per_dimension_inv_h(basis), basis.Lambda_k.copy(), np.asarray(definition.phi_k, float),
+            float(density_weight), rows, avoid, params)
+
+
 def reconstruct(definition: TaskDefinition, plant, duration: float, seed: int = 0,
-                config: SACConfig | None = None, x0=None, bounds=None) -> Reconstruction:
+                config: SACConfig | None = None, x0=None, bounds=None, safety=None) -> Reconstruction:
     """Run ergodic SAC on `plant` for `duration` s from x0 (default: the cart-pole hanging at rest).
 
     `bounds` (double integrator): per-position (lo, hi) box the commands keep the robot inside
-    (default: the definition's domain). The seed draws the initial nominal control.
+    (default: the definition's domain). `safety`: a cbf.SafetySet of keep-outs and learned avoid sets
+    that every command is projected onto. The seed draws the initial nominal control.
     """
     cfg = config or SACConfig()
     space = definition.space
@@ -124,8 +141,7 @@ def reconstruct(definition: TaskDefinition, plant, duration: float, seed: int = 
     bar_lo = np.array([b[1] for b in bar], float)
     bar_hi = np.array([b[2] for b in bar], float)
     bar_w = np.full(len(bar), cfg.barrier_weight)
-    spec = (feat_idx, np.asarray(space.lo, float), basis.L.copy(), np.asarray(space.periodic, np.bool_),
-            per_dimension_inv_h(basis), basis.Lambda_k.copy(), np.asarray(definition.phi_k, float))
+    spec = make_spec(definition, feat_idx, cfg.density_weight, safety, plant)
     barrier = (bar_idx, bar_lo, bar_hi, bar_w)
     accepted = kernels.run_closed_loop(
         kernels.SYSTEM_IDS[sys_name], plant.params, x0, n_steps, cfg.dt, cfg.substeps, max(1, cfg.replan_every), U0, lim,

@@ -1,0 +1,404 @@
+"""Safety sets as discrete-time control barrier functions (Lerch, Dong & Abraham, ICRA 2023).
+
+A safety set is h(x) >= 0. An action that ergodic SAC proposes is applied, at every step of its
+rollout and on the plant, only in the form that keeps h(x_{k+1}) >= (1 - alpha) h(x_k): a clip for
+a scalar input (the walls, `systems.braking_bound`), a small projection onto the linearised
+condition for a vector input (keep-out discs and boxes, learned avoid sets). Every set is a
+function g of position evaluated at the braking stopping point (`systems.stopping_point`, braking
+at the acceleration limit), so h = g(stopping point) leaves room to brake (keep-outs are also held at
+the position itself, since a curved braking path may cut a region whose stopping point lies outside): h = edge - stopping
+point for a wall, distance to a disc's or a box's side for a keep-out, and for a learned set
+max(vol phi(s), tau - vol N(s)) (negative where the definition's density is below zero and the
+negatives' density is above tau times uniform).
+
+Kernels (numba) work on packed rows (see `pack`); `SafetySet`, `load_safety` and `learned_avoid_set`
+are the numpy interface.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import yaml
+from numba import njit
+
+from ..errors import InputError
+from ..systems import stopping_point
+
+PASSES = 4        # projection passes, each over every set, inside the command limits
+ROW = 13         # [kind, pi, vi, ui, pj, vj, uj, cx, cy, rx, ry, alpha, amax]
+DISC, BOX = 0.0, 1.0
+
+
+# ---------------------------------------------------------------------------------------------
+# Kernels
+# ---------------------------------------------------------------------------------------------
+
+
+@njit(cache=True, fastmath=True)
+def _set_value(row, sx, sy):
+    """g and its gradient (gx, gy) at the stopping point (sx, sy) of one packed keep-out row."""
+    two = row[4] >= 0
+    dx = sx - row[7]
+    dy = sy - row[8] if two else 0.0
+    if row[0] == DISC:
+        r = np.sqrt(dx * dx + dy * dy)
+        if r < 1e-12:
+            return -row[9], 1.0, 0.0
+        return r - row[9], dx / r, dy / r
+    # box: signed distance to its side (negative inside)
+    ox = abs(dx) - row[9]
+    oy = abs(dy) - row[10] if two else -np.inf
+    sgx = 1.0 if dx >= 0 else -1.0
+    sgy = 1.0 if dy >= 0 else -1.0
+    if ox > 0.0 or oy > 0.0:
+        px = max(ox, 0.0)
+        py = max(oy, 0.0)
+        d = np.sqrt(px * px + py * py)
+        return d, sgx * px / d, sgy * py / d
+    if ox >= oy:
+        return ox, sgx, 0.0
+    return oy, 0.0, sgy
+
+
+@njit(cache=True, fastmath=True)
+def _next_stop(p, v, u, a, dt):
+    """Stopping point after one step of constant acceleration u, and d(stopping point)/du."""
+    vn = v + u * dt
+    pn = p + v * dt + 0.5 * u * dt * dt
+    return stopping_point(pn, vn, a), 0.5 * dt * dt + abs(vn) * dt / a
+
+
+@njit(cache=True, fastmath=True)
+def _move(u, ui, uj, Gx, Gy, deficit, lo, hi):
+    """u += step * G (G restricted to the inputs not held at a limit in G's direction), then clipped."""
+    if (Gx > 0.0 and u[ui] >= hi[ui]) or (Gx < 0.0 and u[ui] <= lo[ui]):
+        Gx = 0.0
+    if uj >= 0 and ((Gy > 0.0 and u[uj] >= hi[uj]) or (Gy < 0.0 and u[uj] <= lo[uj])):
+        Gy = 0.0
+    G2 = Gx * Gx + Gy * Gy
+    if G2 <= 0.0:
+        return
+    step = deficit / G2
+    u[ui] = min(max(u[ui] + step * Gx, lo[ui]), hi[ui])
+    if uj >= 0:
+        u[uj] = min(max(u[uj] + step * Gy, lo[uj]), hi[uj])
+
+
+@njit(cache=True, fastmath=True)
+def project_keep_outs(x, u, rows, dt, lo, hi):
+    """One pass: move u (in place, inside [lo, hi]) onto h(x_{k+1}) >= (1 - alpha) h(x_k) for each keep-out row."""
+    for s in range(rows.shape[0]):
+        row = rows[s]
+        a = row[12]
+        pi, vi, ui = int(row[1]), int(row[2]), int(row[3])
+        two = row[4] >= 0
+        sx0 = stopping_point(x[pi], x[vi], a)
+        sy0 = 0.0
+        if two:
+            sy0 = stopping_point(x[int(row[4])], x[int(row[5])], a)
+        h0, _, _ = _set_value(row, sx0, sy0)
+        sx, dsx = _next_stop(x[pi], x[vi], u[ui], a, dt)
+        sy, dsy = 0.0, 0.0
+        if two:
+            sy, dsy = _next_stop(x[int(row[4])], x[int(row[5])], u[int(row[6])], a, dt)
+        h1, gx, gy = _set_value(row, sx, sy)
+        b = (1.0 - row[11]) * h0
+        if h1 >= b:
+            continue
+        _move(u, ui, int(row[6]) if two else -1, gx * dsx, gy * dsy, b - h1, lo, hi)
+
+
+@njit(cache=True, fastmath=True)
+def _learned_value(x, spec, coef, cos_t, dsin_t, z, dz, work, grad):
+    """Value of vol * sum_k coef_k F_k at the features of x, and its gradient in each feature (grad)."""
+    feat_idx, lo, L, periodic, inv_hd = spec[0], spec[1], spec[2], spec[3], spec[4]
+    n = feat_idx.shape[0]
+    from_spec_tables(x, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
+    val = _contract_all(coef, cos_t, dsin_t, -1, work)
+    for i in range(n):
+        grad[i] = _contract_all(coef, cos_t, dsin_t, i, work)
+    return val
+
+
+@njit(cache=True, fastmath=True)
+def from_spec_tables(x, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t):
+    """cos(k z_i)/h_{i,k} and its derivative at the features of x (as kernels._features_and_tables)."""
+    for i in range(feat_idx.shape[0]):
+        s = x[feat_idx[i]]
+        if periodic[i]:
+            s = (s - lo[i]) % L[i]
+            dz[i] = np.pi / L[i]
+        else:
+            s = s - lo[i]
+            if s < 0.0:
+                s = 0.0
+                dz[i] = 0.0
+            elif s > L[i]:
+                s = L[i]
+                dz[i] = 0.0
+            else:
+                dz[i] = np.pi / L[i]
+        z[i] = s * np.pi / L[i]
+    K1 = cos_t.shape[1]
+    for i in range(z.shape[0]):
+        c1 = np.cos(z[i])
+        s1 = np.sin(z[i])
+        c = 1.0
+        sn = 0.0
+        for k in range(K1):
+            cos_t[i, k] = c * inv_hd[i, k]
+            dsin_t[i, k] = -k * sn * inv_hd[i, k] * dz[i]
+            c, sn = c * c1 - sn * s1, sn * c1 + c * s1
+
+
+@njit(cache=True, fastmath=True)
+def _contract_all(w, cos_t, dsin_t, i, work):
+    """sum_k w_k dF_k/dx_i (or sum_k w_k F_k for i = -1)."""
+    n, K1 = cos_t.shape
+    size = w.shape[0]
+    src = w
+    for d in range(n - 1, -1, -1):
+        size //= K1
+        for r in range(size):
+            acc = 0.0
+            for k in range(K1):
+                acc += src[r * K1 + k] * (dsin_t[d, k] if d == i else cos_t[d, k])
+            work[r] = acc
+        src = work
+    return work[0]
+
+
+@njit(cache=True, fastmath=True)
+def project_learned(x, u, spec, dt, lo, hi):
+    """One pass onto the learned barrier g(s) = max(A(s), tau - B(s)) at the stopping point s (spec[9:11])."""
+    avoid = spec[9]
+    prm = spec[10]
+    feat_idx = spec[0]
+    n, K1 = spec[4].shape
+    M = avoid.shape[1]
+    tau, alpha, a = prm[0], prm[1], prm[2]
+    cos_t = np.empty((n, K1))
+    dsin_t = np.empty((n, K1))
+    work = np.empty(M)
+    z = np.empty(n)
+    dz = np.empty(n)
+    gA = np.empty(n)
+    gB = np.empty(n)
+    dsdu = np.empty(n)
+    xs = x.copy()
+    for i in range(n):
+        xs[feat_idx[i]] = stopping_point(x[feat_idx[i]], x[int(prm[3 + 2 * i])], a)
+    A = _learned_value(xs, spec, avoid[0], cos_t, dsin_t, z, dz, work, gA)
+    B = _learned_value(xs, spec, avoid[1], cos_t, dsin_t, z, dz, work, gB)
+    h0 = max(A, tau - B)
+    for i in range(n):
+        p = feat_idx[i]
+        s, ds = _next_stop(x[p], x[int(prm[3 + 2 * i])], u[int(prm[4 + 2 * i])], a, dt)
+        xs[p] = s
+        dsdu[i] = ds
+    A = _learned_value(xs, spec, avoid[0], cos_t, dsin_t, z, dz, work, gA)
+    B = _learned_value(xs, spec, avoid[1], cos_t, dsin_t, z, dz, work, gB)
+    b = (1.0 - alpha) * h0
+    if A >= tau - B:
+        h1 = A
+        for i in range(n):
+            gA[i] = gA[i] * dsdu[i]
+    else:
+        h1 = tau - B
+        for i in range(n):
+            gA[i] = -gB[i] * dsdu[i]
+    if h1 >= b:
+        return
+    for i in range(n):
+        ui = int(prm[4 + 2 * i])
+        if (gA[i] > 0.0 and u[ui] >= hi[ui]) or (gA[i] < 0.0 and u[ui] <= lo[ui]):
+            gA[i] = 0.0
+    G2 = 0.0
+    for i in range(n):
+        G2 += gA[i] * gA[i]
+    if G2 <= 0.0:
+        return
+    step = (b - h1) / G2
+    for i in range(n):
+        ui = int(prm[4 + 2 * i])
+        u[ui] = min(max(u[ui] + step * gA[i], lo[ui]), hi[ui])
+
+
+# ---------------------------------------------------------------------------------------------
+# numpy interface
+# ---------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class Disc:
+    """Keep out of the disc |p - center| < radius (p: two position states, by name)."""
+
+    center: dict
+    radius: float
+
+
+@dataclass(frozen=True)
+class Box:
+    """Keep out of the box lo < p < hi (p: one or two position states, by name)."""
+
+    lo: dict
+    hi: dict
+
+
+@dataclass(frozen=True)
+class LearnedSet:
+    """Avoid where vol*phi < 0 and vol*N > tau (phi: the definition, N: its negatives, same basis)."""
+
+    phi_k: np.ndarray
+    negatives_k: np.ndarray
+    volume: float
+    threshold: float = 1.0
+
+
+@dataclass(frozen=True)
+class SafetySet:
+    """Declared keep-outs and an optional learned avoid set, each a barrier with parameter alpha."""
+
+    keep_out: tuple = ()
+    learned: LearnedSet | None = None
+    alpha: float = 0.5
+
+    def __bool__(self) -> bool:
+        return bool(self.keep_out) or self.learned is not None
+
+
+def disc(center, radius: float, names=("x", "y")) -> Disc:
+    return Disc(dict(zip(names, map(float, center))), float(radius))
+
+
+def _axis(plant, name: str, source: str):
+    """(position, velocity, input) indices of a position state of the plant."""
+    names = plant.state_names
+    if name not in names or f"{name}_dot" not in names:
+        movable = [n for n in names if f"{n}_dot" in names]
+        raise InputError(f"{source}: {name!r} is not a position state of the plant; the position states are "
+                         f"{', '.join(movable)}.")
+    p, v = names.index(name), names.index(f"{name}_dot")
+    hm = plant.h(np.zeros(plant.n_states))
+    return p, v, int(np.argmax(np.abs(hm[v])))
+
+
+def pack(safety: SafetySet | None, plant, spec_len: int, feat_idx, source: str = "safety"):
+    """(rows (S, ROW), avoid (2 or 0, M), params) for the kernels: see project_keep_outs / project_learned."""
+    rows = []
+    a = float(plant.accel_limit)
+    for s in (safety.keep_out if safety else ()):
+        if isinstance(s, Disc):
+            (n1, c1), (n2, c2) = list(s.center.items())
+            ax1, ax2 = _axis(plant, n1, source), _axis(plant, n2, source)
+            rows.append([DISC, *ax1, *ax2, c1, c2, s.radius, 0.0, safety.alpha, a])
+        else:
+            names = list(s.lo)
+            axes = [_axis(plant, n, source) for n in names]
+            c = [(s.lo[n] + s.hi[n]) / 2 for n in names]
+            r = [(s.hi[n] - s.lo[n]) / 2 for n in names]
+            if len(names) == 1:
+                rows.append([BOX, *axes[0], -1, -1, -1, c[0], 0.0, r[0], 0.0, safety.alpha, a])
+            else:
+                rows.append([BOX, *axes[0], *axes[1], c[0], c[1], r[0], r[1], safety.alpha, a])
+    # each region twice: at the stopping point (room to brake) and at the position itself (the way there)
+    rows = np.array(rows + [r[:12] + [np.inf] for r in rows], float).reshape(-1, ROW)
+    n = len(feat_idx)
+    if safety is not None and safety.learned is not None:
+        ls = safety.learned
+        avoid = np.vstack([ls.volume * np.asarray(ls.phi_k, float), ls.volume * np.asarray(ls.negatives_k, float)])
+        prm = [ls.threshold, safety.alpha, a]
+        for f in feat_idx:
+            name = plant.state_names[f]
+            _, v, u = _axis(plant, name, source)
+            prm += [v, u]
+        params = np.array(prm, float)
+    else:
+        avoid = np.zeros((0, spec_len))
+        params = np.zeros(3 + 2 * n)
+    return rows, avoid, params
+
+
+def learned_avoid_set(definition, negatives_k, threshold: float = 1.0) -> LearnedSet:
+    """The learned avoid set of a posneg definition from its negatives' coefficients N_k (same basis)."""
+    return LearnedSet(np.asarray(definition.phi_k, float), np.asarray(negatives_k, float),
+                      float(definition.basis.volume), float(threshold))
+
+
+def _point(value, key: str, source: str) -> dict:
+    if not isinstance(value, dict) or not value:
+        raise InputError(f"{source}: {key} must map position names to numbers, e.g. {{x: 0.5, y: 0.0}}.")
+    out = {}
+    for name, v in value.items():
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or not np.isfinite(v):
+            raise InputError(f"{source}: {key}.{name} must be a finite number, got {v!r}.")
+        out[str(name)] = float(v)
+    return out
+
+
+def safety_from_dict(spec, source: str = "safety") -> SafetySet:
+    """Keep-out regions from a mapping {alpha: 0.5, keep_out: [{disc: ...} | {box: ...}, ...]}."""
+    if not isinstance(spec, dict):
+        raise InputError(f"{source}: expected a mapping with a keep_out list, got {type(spec).__name__}.")
+    unknown = set(spec) - {"alpha", "keep_out"}
+    if unknown:
+        raise InputError(f"{source}: unknown key {sorted(unknown)[0]!r}; the keys are alpha and keep_out.")
+    alpha = spec.get("alpha", 0.5)
+    if isinstance(alpha, bool) or not isinstance(alpha, (int, float)) or not 0.0 < alpha <= 1.0:
+        raise InputError(f"{source}: alpha must be a number in (0, 1], got {alpha!r}.")
+    items = spec.get("keep_out")
+    if not isinstance(items, list) or not items:
+        raise InputError(f"{source}: keep_out must be a non-empty list of regions ({{disc: ...}} or {{box: ...}}).")
+    regions = []
+    for i, item in enumerate(items):
+        where = f"{source}: keep_out[{i}]"
+        if not isinstance(item, dict) or len(item) != 1 or next(iter(item)) not in ("disc", "box"):
+            raise InputError(f"{where} must be one mapping, either {{disc: {{center, radius}}}} or {{box: {{lo, hi}}}}.")
+        kind, body = next(iter(item.items()))
+        if not isinstance(body, dict):
+            raise InputError(f"{where}: the {kind} must be a mapping.")
+        need = {"disc": {"center", "radius"}, "box": {"lo", "hi"}}[kind]
+        if set(body) != need:
+            raise InputError(f"{where}: a {kind} has exactly the keys {', '.join(sorted(need))}; "
+                             f"found {', '.join(sorted(map(str, body))) or 'none'}.")
+        if kind == "disc":
+            center = _point(body["center"], "center", where)
+            r = body["radius"]
+            if len(center) != 2:
+                raise InputError(f"{where}: a disc's center names two position states, found {len(center)}.")
+            if isinstance(r, bool) or not isinstance(r, (int, float)) or not (np.isfinite(r) and r > 0):
+                raise InputError(f"{where}: radius must be a positive number, got {r!r}.")
+            regions.append(Disc(center, float(r)))
+        else:
+            lo, hi = _point(body["lo"], "lo", where), _point(body["hi"], "hi", where)
+            if set(lo) != set(hi) or len(lo) > 2:
+                raise InputError(f"{where}: lo and hi must name the same one or two position states.")
+            bad = [n for n in lo if not lo[n] < hi[n]]
+            if bad:
+                raise InputError(f"{where}: lo.{bad[0]} must be below hi.{bad[0]}.")
+            regions.append(Box(lo, {n: hi[n] for n in lo}))
+    return SafetySet(keep_out=tuple(regions), alpha=float(alpha))
+
+
+def load_safety(path) -> SafetySet:
+    """Read a keep-out YAML file (see docs/engine.md, "Safety sets")."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise InputError(f"{path}: cannot read the safety file ({exc.strerror}).") from None
+    try:
+        spec = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]}).") from None
+    return safety_from_dict(spec, source=str(path))
+
+
+def check_against(safety: SafetySet, plant, source: str = "safety") -> None:
+    """Refuse keep-outs over states the plant cannot move (one sentence naming the file)."""
+    for s in safety.keep_out:
+        for name in (s.center if isinstance(s, Disc) else s.lo):
+            _axis(plant, name, source)
