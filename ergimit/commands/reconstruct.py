@@ -1,4 +1,4 @@
-"""`python -m ergimit reconstruct TASK.json|upright [--plant PLANT.yaml] --duration 30 --seed 0 --out RUN.csv`."""
+"""`python -m ergimit reconstruct TASK.json|upright [--plant PLANT.yaml] [--safety FILE.yaml] --duration 30 --seed 0 --out RUN.csv`."""
 
 
 def add_arguments(p):
@@ -7,6 +7,9 @@ def add_arguments(p):
     p.add_argument("--duration", type=float, default=30.0, help="seconds to run (default 30)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True, metavar="RUN.csv")
+    p.add_argument("--safety", default=None, metavar="FILE.yaml|learned",
+                   help="keep-out regions (control barrier functions, see docs/engine.md); 'learned' needs a "
+                        "feature space of positions, which the cart-pole's (theta, theta_dot) is not")
     for name, kind in (("q", float), ("R", float), ("horizon", float), ("dt", float), ("replan-every", int)):
         p.add_argument(f"--{name}", type=kind, default=None, help="ergodic SAC parameter (see docs/engine.md)")
 
@@ -25,9 +28,18 @@ def run(args) -> int:
         raise InputError(f"--duration must be positive, got {args.duration}.")
     space = cartpole_features()
     definition = upright(space) if args.task == "upright" else TaskDefinition.load(args.task, expect=space)
+    safety = None
+    if args.safety == "learned":
+        raise InputError("--safety learned: a learned avoid set needs features that are positions of a double "
+                         "integrator (the arm runs' safety: learned); the cart-pole's theta_dot is not one.")
+    if args.safety is not None:
+        from ..control.cbf import check_against, load_safety
+
+        safety = load_safety(args.safety)
+        check_against(safety, plant, args.safety)
     cfg = with_overrides(SACConfig(), q=args.q, R=args.R, horizon=args.horizon, dt=args.dt,
                          replan_every=args.replan_every)
-    result = reconstruct(definition, plant, args.duration, seed=args.seed, config=cfg)
+    result = reconstruct(definition, plant, args.duration, seed=args.seed, config=cfg, safety=safety)
     write_trajectory(args.out, result.trajectory)
     print(f"wrote {args.out}: {len(result.trajectory.t)} rows, {result.accepted_actions} SAC actions")
     return 0

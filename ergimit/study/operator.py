@@ -14,7 +14,7 @@ from dataclasses import astuple, dataclass, fields
 import numpy as np
 from numba import njit
 
-from ..systems import CartPole, cartpole_rk4
+from ..systems import CartPole, braking_bound, cartpole_rk4
 
 RECORD_DECIMALS = 6  # states and commands are carried (and written) to 1e-6: the files are the loop
 _SCALE = 10.0**RECORD_DECIMALS
@@ -99,28 +99,16 @@ def safe_command(u, x, v, limits, edge_margin, brake_accel):
 
     limits = [accel_limit, speed_limit, track_half_length, dt]. The first clip keeps the cart's
     stopping point x + v|v| / (2 a_b) inside `track - edge_margin` (the operator slows down near the
-    edge, as a hand does near a wall); braking at a_b <= accel_limit keeps it there.
+    edge, as a hand does near a wall); braking at a_b <= accel_limit keeps it there. The braking room
+    is the same formula as the controller's and the recorder's (`systems.braking_bound`, alpha = 1).
     """
     accel, speed, track, dt = limits[0], limits[1], limits[2], limits[3]
     room = track - edge_margin
-    u = min(u, (_stop_speed(room - x - 0.5 * v * dt, brake_accel, dt) - v) / dt)
-    u = max(u, (-_stop_speed(room + x + 0.5 * v * dt, brake_accel, dt) - v) / dt)
+    u = min(u, braking_bound(x, v, room, brake_accel, dt, 1.0))
+    u = max(u, -braking_bound(-x, -v, room, brake_accel, dt, 1.0))
     lo = max(-accel, (-speed - v) / dt)
     hi = min(accel, (speed - v) / dt)
     return min(max(u, lo), hi)
-
-
-@njit(cache=True)
-def _stop_speed(gap, brake_accel, dt):
-    """Largest end-of-step speed w towards an edge that still lets the cart stop before it.
-
-    gap = distance to the edge less v dt / 2. The step moves the cart (v + w) dt / 2 and braking
-    at a_b then takes w^2 / (2 a_b): w solves w dt / 2 + w^2 / (2 a_b) = gap for gap >= 0; with no
-    room left (gap < 0) the cart must move back during the step, w = 2 gap / dt.
-    """
-    if gap < 0.0:
-        return 2.0 * gap / dt
-    return brake_accel * (-0.5 * dt + np.sqrt(0.25 * dt * dt + 2.0 * gap / brake_accel))
 
 
 @njit(cache=True)
