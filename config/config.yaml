@@ -55,3 +55,5 @@ arm:                   # the robot-arm tasks (paper §IV): scripted demos, defin
   accel_limit: 0.5     # m/s^2 per axis
   sac: {}              # overrides of the arm's SAC settings (ergimit/arm/plan.py ARM_SAC), e.g. {horizon: 1.5}
   figure_run: 1        # the run drawn in Figs. 5 and 6
+  safety: learned      # none | learned: an extra column posneg+safe (posneg behind its learned avoid set's barrier)
+  safety_threshold: 1.0  # the learned avoid set: negatives' density above this x uniform where posneg < 0

@@ -37,7 +37,9 @@ from .execute import ExecutionResult, execute_plan
 from .scores import CleaningScore, ReachingScore, score
 from .tasks import TaskLayout
 
-DEFINITIONS = ("posonly", "negonly", "posneg")
+DEFINITIONS = ("posonly", "negonly", "posneg")   # the paper's comparisons, pure ergodic control
+SAFE = "posneg+safe"   # posneg run behind the barrier of its learned avoid set (ArmPlanner.safety = "learned")
+SAFETY_MODES = ("none", "learned")
 POSNEG_POSITIVES = {"reaching": 13, "cleaning": 3}  # positives in the paper's posneg definitions
 CONTACT_REACH = 0.035  # m: the fingers can touch an obstacle when the grasp point is this close to its side
 ARM_SAC = SACConfig(q=1.0e3, R=0.01, horizon=1.0, dt=0.05, substeps=1, barrier_weight=100.0, explore=0.05)
@@ -52,6 +54,8 @@ class ArmPlanner:
     speed_limit: float = 0.10    # m/s per axis
     accel_limit: float = 0.5     # m/s^2 per axis
     sac: SACConfig = field(default=ARM_SAC)
+    safety: str = "none"         # "learned": also run posneg behind its learned avoid set (column SAFE)
+    safety_threshold: float = 1.0  # the avoid set: negatives' density above this x uniform where posneg < 0
 
     @property
     def plant(self) -> DoubleIntegrator:
@@ -59,7 +63,8 @@ class ArmPlanner:
 
     def to_dict(self) -> dict:
         return {"K": self.K, "negative_weight": self.negative_weight, "speed_limit": self.speed_limit,
-                "accel_limit": self.accel_limit, "sac": self.sac.to_dict()}
+                "accel_limit": self.accel_limit, "sac": self.sac.to_dict(), "safety": self.safety,
+                "safety_threshold": self.safety_threshold}
 
 
 def feature_space(task: TaskLayout, K: int) -> FeatureSpace:
@@ -96,7 +101,27 @@ def learn_definitions(task: TaskLayout, demos, planner: ArmPlanner = ArmPlanner(
         pos, neg = select_demos(task, demos, name, source)
         out[name] = learn(space, pos, neg, uniform=not pos, negative_weight=planner.negative_weight)
         out[name].provenance.update(task=task.name, definition=name)
+    if planner.safety == "learned":
+        _, negatives = select_demos(task, demos, "posneg", source)
+        N = learn(space, negatives).phi_k  # the negatives alone, length-weighted to unit mass
+        pn = out["posneg"]
+        out[SAFE] = TaskDefinition(space, pn.phi_k.copy(), {**pn.provenance, "definition": SAFE, "learned_safety": {
+            "negatives_phi_k": [float(v) for v in N], "threshold": planner.safety_threshold,
+            "avoid": "vol*phi < 0 and vol*N > threshold (N: the posneg negatives' density)"}})
+    elif planner.safety != "none":
+        raise InputError(f"unknown safety {planner.safety!r}; the choices are {', '.join(SAFETY_MODES)}.")
     return out
+
+
+def learned_safety(definition: TaskDefinition):
+    """The barrier of a definition's learned avoid set (None if the definition carries none)."""
+    from ..control.cbf import LearnedSet, SafetySet
+
+    ls = definition.provenance.get("learned_safety")
+    if not ls:
+        return None
+    return SafetySet(learned=LearnedSet(np.asarray(definition.phi_k, float), np.asarray(ls["negatives_phi_k"], float),
+                                        float(definition.basis.volume), float(ls["threshold"])))
 
 
 def avoidance_margin(task: TaskLayout) -> float:
@@ -127,7 +152,7 @@ def plan(task: TaskLayout, definition: TaskDefinition, start, duration: float, s
     """Ergodic SAC on the double integrator from rest at `start`, kept inside the workspace box."""
     x0 = np.r_[np.asarray(start, float), 0.0, 0.0]
     return reconstruct(definition, planner.plant, duration, seed=seed, config=planner.sac, x0=x0,
-                       bounds=task.bounds)
+                       bounds=task.bounds, safety=learned_safety(definition))
 
 
 @dataclass

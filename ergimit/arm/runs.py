@@ -28,7 +28,7 @@ from ..definitions import TaskDefinition
 from ..errors import InputError
 from ..stats import format_table
 from ..trajectories import atomic_write_text, format_rows, swap_in_folder
-from .plan import DEFINITIONS, ArmPlanner, ArmRun, learn_definitions, run_arm
+from .plan import DEFINITIONS, SAFE, ArmPlanner, ArmRun, learn_definitions, run_arm
 from .scores import ReachingScore
 from .tasks import TaskLayout
 from .teleop import load_demos
@@ -157,4 +157,5 @@ def read_run(path) -> pd.DataFrame:
 
 def batch_definitions(folder) -> dict[str, TaskDefinition]:
     """The definitions of a batch folder."""
-    return {name: TaskDefinition.load(Path(folder) / "definitions" / f"{name}.json") for name in DEFINITIONS}
+    names = DEFINITIONS + ((SAFE,) if (Path(folder) / "definitions" / f"{SAFE}.json").exists() else ())
+    return {name: TaskDefinition.load(Path(folder) / "definitions" / f"{name}.json") for name in names}

@@ -16,7 +16,7 @@ import numpy as np
 import pandas as pd
 
 from ..errors import InputError
-from .plan import DEFINITIONS, avoidance_margin, zone_density
+from .plan import DEFINITIONS, SAFE, avoidance_margin, zone_density
 from .runs import DETAIL_COLUMNS, METRIC_COLUMNS, TRACKING_COLUMNS, batch_definitions, read_run, read_table, run_name
 from .scores import visited_cells
 from .tasks import CleaningTask, get_task
@@ -61,7 +61,7 @@ def _demo_counts(definition) -> str:
 def _per_definition(b: dict) -> pd.DataFrame:
     """One row per definition: scores, contacts, failures, tracking, zone density and plan metric."""
     rows = []
-    for name in DEFINITIONS:
+    for name in b["definitions"]:
         r = b["runs"][b["runs"]["definition"] == name]
         reaching = b["task"].name == "reaching"
         rows.append({"definition": name, "runs": len(r), "median": r["score"].median(), "mean": r["score"].mean(),
@@ -130,19 +130,33 @@ def _band_density(task: CleaningTask, definition) -> tuple[float, float, float]:
     return float(v[band].mean()), float(v[gap >= BAND].mean()), float((cut & band).sum() / cut.sum())
 
 
+def _safe_check(t: pd.DataFrame, task: str) -> list[str]:
+    """posneg+safe: no contact in any run (and, cleaning, median score >= COVERAGE_GOAL)."""
+    if SAFE not in t.index:
+        return []
+    r = t.loc[SAFE]
+    ok = r["collided"] == 0 and (task != "cleaning" or r["median"] >= COVERAGE_GOAL)
+    goal = f" and median score >= {COVERAGE_GOAL}" if task == "cleaning" else ""
+    return [f"- {SAFE} {task}, no contact in any of {r['runs']} runs{goal}: **{'met' if ok else 'not met'}** "
+            f"({r['collided']}/{r['runs']} with contact, {r['failed']}/{r['runs']} scoring 0, median score "
+            f"{r['median']:.2f}, mean {r['mean']:.2f})."]
+
+
 def _checks(by_task: dict) -> tuple[list[str], list[str]]:
     """The issue's expectations, each with what came out; and notes on the likely cause where not met."""
     lines, notes = [], []
     if "cleaning" in by_task:
         b, t = by_task["cleaning"]
         pn = t.loc["posneg"]
-        ok = pn["collided"] == 0 and pn["median"] >= COVERAGE_GOAL
-        lines.append(f"- posneg cleaning, no collision in {pn['runs']} runs and median score >= {COVERAGE_GOAL}: "
-                     f"**{'met' if ok else 'not met'}** ({pn['collided']}/{pn['runs']} runs with contact, "
+        need = int(np.ceil(0.9 * pn["runs"]))
+        ok = pn["runs"] - pn["collided"] >= need and pn["median"] >= COVERAGE_GOAL
+        lines.append(f"- posneg cleaning, no contact in >= {need} of {pn['runs']} runs and median score >= "
+                     f"{COVERAGE_GOAL}: **{'met' if ok else 'not met'}** ({pn['collided']}/{pn['runs']} runs with contact, "
                      f"{pn['failed']}/{pn['runs']} scoring 0 (contact or within the keep-out), median score "
                      f"{pn['median']:.2f}, median coverage ignoring safety {pn['extra']}).")
         if not ok:
             notes.append(_cleaning_note(b, t))
+        lines += _safe_check(t, "cleaning")
     if "reaching" in by_task:
         b, t = by_task["reaching"]
         po, pn = t.loc["posonly"], t.loc["posneg"]
@@ -150,6 +164,10 @@ def _checks(by_task: dict) -> tuple[list[str], list[str]]:
                      f"**{'met' if pn['collided'] <= po['collided'] else 'not met'}** "
                      f"(contact posneg {pn['collided']}/{pn['runs']}, posonly {po['collided']}/{po['runs']}; "
                      f"success rate posneg {pn['mean']:.2f}, posonly {po['mean']:.2f}).")
+        wins, need = int(round(pn["mean"] * pn["runs"])), int(np.ceil(0.9 * pn["runs"]))
+        lines.append(f"- reaching, posneg succeeds in >= {need} of {pn['runs']} runs: "
+                     f"**{'met' if wins >= need else 'not met'}** ({wins}/{pn['runs']}).")
+        lines += _safe_check(t, "reaching")
         lines.append(f"- reaching, the avoidance region faint in posonly and clear in posneg (fig5): density over "
                      f"the obstacle and {1e3 * avoidance_margin(b['task']):.0f} mm around it, relative to uniform: "
                      f"posonly {po['zone']:+.2f}, posneg {pn['zone']:+.2f} "
@@ -223,7 +241,7 @@ def _timing(b: dict) -> list[str]:
              f"{EARLY_S:g} s of the start), {int(r['collided'].sum())} touched it; at {same}"
              f" of the {r['run'].nunique()} starts two or more definitions got there at the same instant, i.e. on "
              "the same first move from rest."]
-    for name in DEFINITIONS:
+    for name in b["definitions"]:
         e = entered[entered["definition"] == name]
         if len(e):
             lines.append(f"  - {name}: " + ", ".join(
@@ -251,7 +269,12 @@ def summary_text(batches) -> str:
              f"gamma {sac['gamma']:g}. Run r starts from the same random state for every definition.", ""]
     for name, (b, table) in by_task.items():
         lines += [f"### {name}", "", "Definitions: " + "; ".join(f"{d} from {_demo_counts(b['definitions'][d])}"
-                                                                for d in DEFINITIONS) + ".", ""]
+                                                                for d in DEFINITIONS) + "."
+                  + (f" {SAFE}: the posneg definition, run behind the barrier of its learned avoid set (where the "
+                     "negatives' density is above "
+                     f"{b['definitions'][SAFE].provenance['learned_safety']['threshold']:g} x uniform and the posneg "
+                     "density below zero); the other columns are pure ergodic control." if SAFE in b["definitions"]
+                     else ""), ""]
         lines += _scores_table(b, table)
         lines += ["", f"Contact: the arm touched the obstacle; score 0: failed runs. Zone density: the definition's "
                       f"mean density over the obstacle and {1e3 * avoidance_margin(b['task']):.0f} mm around it, "

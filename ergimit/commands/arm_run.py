@@ -28,6 +28,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--accel-limit", type=float, default=None, help="planner acceleration limit per axis (m/s^2)")
     parser.add_argument("--sac", default=None, metavar="JSON",
                         help='overrides of the arm SAC settings as a JSON object, e.g. \'{"horizon": 1.5}\'')
+    parser.add_argument("--safety", choices=("none", "learned"), default="none",
+                        help="learned: also run posneg behind the barrier of its learned avoid set (posneg+safe)")
+    parser.add_argument("--safety-threshold", type=float, default=None,
+                        help="learned avoid set: negatives' density above this x uniform where posneg < 0 (default 1)")
     parser.add_argument("--out", required=True, type=Path, help="output folder (replaced if it holds an earlier batch)")
 
 
@@ -39,10 +43,11 @@ def planner_from_args(args):
     from ..control.sac import SACConfig
 
     planner = ArmPlanner()
-    overrides = {k: getattr(args, k) for k in ("K", "negative_weight", "speed_limit", "accel_limit")
-                 if getattr(args, k) is not None}
+    overrides = {k: getattr(args, k) for k in ("K", "negative_weight", "speed_limit", "accel_limit", "safety_threshold")
+                 if getattr(args, k, None) is not None}
+    overrides["safety"] = getattr(args, "safety", "none")
     for key, value in overrides.items():
-        if value <= 0 and key != "negative_weight":
+        if key != "safety" and value <= 0 and key != "negative_weight":
             raise InputError(f"--{key.replace('_', '-')} must be positive, got {value}.")
     if args.sac:
         try:

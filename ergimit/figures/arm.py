@@ -14,11 +14,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..arm.plan import DEFINITIONS, avoidance_margin
+from ..arm.plan import DEFINITIONS, SAFE, avoidance_margin
 from ..arm.scores import score
 from ..arm.tasks import CleaningTask, ReachingTask, TaskLayout
 from ..definitions import TaskDefinition
-from .style import COLORS, use_style
+from .style import COLORS as _STYLE_COLORS
+from .style import use_style
+
+COLORS = {**_STYLE_COLORS, SAFE: "#1F7A7A"}
 
 OBSTACLE = "#C0392B"
 TARGET = "#2A6FBB"
@@ -148,18 +151,19 @@ def cleaning_figure(task: CleaningTask, definitions: dict, demos: tuple, run_fra
 
 def _score_boxes(ax, scores) -> None:
     """(c) scores by definition: boxes, every run as a dot, median solid black, mean dotted black."""
-    data = [scores.loc[scores["definition"] == n, "score"].to_numpy(float) for n in DEFINITIONS]
-    ax.boxplot(data, positions=range(len(DEFINITIONS)), widths=0.55, showmeans=True, meanline=True,
+    names = DEFINITIONS + ((SAFE,) if (scores["definition"] == SAFE).any() else ())
+    data = [scores.loc[scores["definition"] == n, "score"].to_numpy(float) for n in names]
+    ax.boxplot(data, positions=range(len(names)), widths=0.55, showmeans=True, meanline=True,
                showfliers=False, medianprops={"color": "black", "linewidth": 1.6},
                meanprops={"color": "black", "linestyle": ":", "linewidth": 1.4})
-    for i, (name, values) in enumerate(zip(DEFINITIONS, data)):
+    for i, (name, values) in enumerate(zip(names, data)):
         offsets = np.linspace(-0.15, 0.15, len(values)) if len(values) > 1 else np.zeros(len(values))
         ax.plot(i + offsets, values, "o", color=COLORS[name], markersize=3.5, alpha=0.85, zorder=3)
         collided = int(scores.loc[scores["definition"] == name, "collided"].sum())
         ax.text(i, -0.06, f"{collided}/{len(values)} contact\n{int((values == 0).sum())}/{len(values)} score 0",
                 ha="center", va="top", fontsize=7)
-    ax.set_xticks(range(len(DEFINITIONS)), DEFINITIONS)
-    for tick, name in zip(ax.get_xticklabels(), DEFINITIONS):
+    ax.set_xticks(range(len(names)), names, fontsize=7 if len(names) > 3 else None)
+    for tick, name in zip(ax.get_xticklabels(), names):
         tick.set_color(COLORS[name])
     ax.set_ylim(-0.25, 1.05)
     ax.set_ylabel("score m (coverage, 0 if too near)")

@@ -17,7 +17,8 @@ ARM_OUTPUTS = [
 ]
 ARM_SAC = f"--sac {shlex.quote(json.dumps(ARM['sac'], sort_keys=True))}" if ARM["sac"] else ""
 ARM_PLANNER = " ".join([f"--K {ARM['K']} --negative-weight {ARM['negative_weight']}",
-                        f"--speed-limit {ARM['speed_limit']} --accel-limit {ARM['accel_limit']}", ARM_SAC]).strip()
+                        f"--speed-limit {ARM['speed_limit']} --accel-limit {ARM['accel_limit']}",
+                        f"--safety {ARM['safety']} --safety-threshold {ARM['safety_threshold']}", ARM_SAC]).strip()
 
 
 rule arm_all:

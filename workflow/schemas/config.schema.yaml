@@ -103,6 +103,8 @@ properties:
           q_per_horizon: {type: boolean}
           explore: {type: number, minimum: 0}
           track_soft_margin: {type: number, minimum: 0}
+          density_weight: {type: number, minimum: 0}
+          wall_alpha: {type: number, exclusiveMinimum: 0, maximum: 1}
   sweep:
     description: a parameter sweep (rule sweep); table null runs none
     type: object
@@ -152,3 +154,8 @@ properties:
         $ref: "#/properties/reconstruction/properties/sac"
         default: {}
       figure_run: {type: integer, minimum: 1, default: 1, description: the run drawn in Figs. 5 and 6}
+      safety:
+        description: "learned: also run posneg behind the barrier of its learned avoid set (column posneg+safe)"
+        enum: [none, learned]
+        default: learned
+      safety_threshold: {type: number, exclusiveMinimum: 0, default: 1.0, description: "avoid set: negatives' density above this x uniform where posneg < 0"}
