@@ -36,7 +36,11 @@ def run(args) -> int:
             raise InputError(f"{missing[0]}: no such run; --run must be one of the batch's runs.")
         return {n: read_run(p) for n, p in path.items()}
 
-    fig5 = reaching_figure(REACHING, batch_definitions(args.reaching), runs_of(args.reaching, ("posonly", "posneg")),
+    from ..arm.plan import SAFE
+
+    reaching_defs = batch_definitions(args.reaching)
+    fig5 = reaching_figure(REACHING, reaching_defs,
+                           runs_of(args.reaching, ("posonly", "posneg") + ((SAFE,) if SAFE in reaching_defs else ())),
                            args.run)
     savefig(fig5, args.out_dir / "fig5")
     files = demo_files(args.cleaning_demos)

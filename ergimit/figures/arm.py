@@ -62,6 +62,9 @@ def draw_layout(ax, task: TaskLayout) -> None:
             ax.axvline(x, color="0.6", linewidth=0.4, zorder=2)
         for y in ey[1:-1]:
             ax.axhline(y, color="0.6", linewidth=0.4, zorder=2)
+        for i, j in zip(*np.nonzero(~task.reachable_cells())):  # wholly inside the keep-out: not counted
+            ax.add_patch(mp.Rectangle((ex[i], ey[j]), ex[i + 1] - ex[i], ey[j + 1] - ey[j], facecolor="none",
+                                      edgecolor="0.5", hatch="xx", linewidth=0.0, zorder=2))
     b = task.bounds
     ax.set_xlim(*b[0])
     ax.set_ylim(*b[1])
@@ -100,16 +103,17 @@ def _colorbar(fig, image, ax, label="density (1/m$^2$)"):
 
 
 def reaching_figure(task: ReachingTask, definitions: dict, runs: dict, run: int):
-    """Fig. 5: posonly and posneg definitions (each on its own zero-centred scale) with run `run` of each."""
+    """Fig. 5: posonly and posneg definitions (each on its own zero-centred scale) with run `run` of each
+    (and posneg+safe, the posneg definition behind its learned barrier, when `runs` holds it)."""
     plt = use_style()
-    names = ("posonly", "posneg")
-    fig, axes = plt.subplots(1, 2, figsize=(8.4, 5.0))
+    names = ("posonly", "posneg") + ((SAFE,) if SAFE in runs else ())
+    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 5.0))
     for ax, name in zip(axes, names):
         image = draw_definition(ax, task, definitions[name], _halfrange(definitions[name]))
         draw_layout(ax, task)
         draw_path(ax, *_run_arrays(runs[name]))
         n_demo = len(definitions[name].provenance.get("demos", []))
-        ax.set_title(f"{name} ({n_demo} demos)\nrun {run}: {_outcome(task, runs[name])}", color=COLORS[name],
+        ax.set_title(f"{name}{' (learned barrier)' if name == SAFE else ''} ({n_demo} demos)\nrun {run}: {_outcome(task, runs[name])}", color=COLORS[name],
                      fontweight="bold")
         _colorbar(fig, image, ax)
     handles, labels = axes[0].get_legend_handles_labels()
@@ -145,7 +149,9 @@ def cleaning_figure(task: CleaningTask, definitions: dict, demos: tuple, run_fra
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=3, fontsize=7)
     _colorbar(fig, image, ax)
     _score_boxes(axes[2], scores)
-    fig.suptitle("Cleaning around an object (5 x 5 coverage grid in grey)")
+    n_cells = int(task.reachable_cells().sum())
+    fig.suptitle(f"Cleaning around an object (5 x 5 grid in grey; coverage over the {n_cells} cells with area "
+                 "outside the keep-out, the crossed cell lies wholly inside it)")
     return fig
 
 
