@@ -39,7 +39,7 @@ def batches(demo_dirs, tmp_path_factory):
     out = tmp_path_factory.mktemp("arm_runs")
     for name, folder in demo_dirs.items():
         assert main(["arm-run", "--task", name, "--demos", str(folder), "--runs", "1", "--duration", "3",
-                     "--seed", "4", "--out", str(out / name)]) == 0
+                     "--seed", "4", "--safety", "learned", "--out", str(out / name)]) == 0
     return out
 
 
@@ -112,7 +112,7 @@ def test_the_batch_tables_have_the_contract_columns(batches):
         folder = batches / name
         metrics = pd.read_csv(folder / "metrics.csv")
         assert tuple(metrics.columns) == METRIC_COLUMNS
-        assert list(metrics["definition"]) == list(DEFINITIONS)
+        assert list(metrics["definition"]) == list(DEFINITIONS) + ["posneg+safe"]
         assert set(metrics["task"]) == {name} and set(metrics["run"]) == {1}
         assert metrics["collided"].dtype == bool and metrics["score"].between(0, 1).all()
         assert tuple(pd.read_csv(folder / "tracking.csv").columns) == TRACKING_COLUMNS
@@ -127,7 +127,7 @@ def test_the_batch_tables_have_the_contract_columns(batches):
 def test_a_short_batch_is_deterministic(batches, demo_dirs, tmp_path):
     again = tmp_path / "reaching"
     assert main(["arm-run", "--task", "reaching", "--demos", str(demo_dirs["reaching"]), "--runs", "1",
-                 "--duration", "3", "--seed", "4", "--out", str(again)]) == 0
+                 "--duration", "3", "--seed", "4", "--safety", "learned", "--out", str(again)]) == 0
     files = sorted(p.relative_to(again) for p in again.rglob("*") if p.is_file())
     assert files and all((again / f).read_bytes() == (batches / "reaching" / f).read_bytes() for f in files)
 
@@ -141,6 +141,7 @@ def test_summary_and_figures(batches, demo_dirs, tmp_path):
     assert tuple(pd.read_csv(out / "tracking.csv").columns) == TRACKING_COLUMNS
     text = (out / "summary.md").read_text()
     assert text.startswith("## Robot-arm tasks") and "| posneg | 1 |" in text and "What the issue asks" in text
+    assert "| posneg+safe | 1 |" in text and "posneg+safe cleaning, no contact" in text
     fig_args = ["arm-figures", "--reaching", str(batches / "reaching"), "--cleaning", str(batches / "cleaning"),
                 "--cleaning-demos", str(demo_dirs["cleaning"]), "--out-dir", str(out / "figures")]
     assert main(fig_args) == 0
@@ -164,3 +165,25 @@ def test_bad_input_is_one_sentence(demo_dirs, tmp_path, capsys):
     assert "horizonx" in capsys.readouterr().err
     assert main(["arm-figures", "--reaching", str(tmp_path), "--cleaning", str(tmp_path), "--cleaning-demos",
                  str(demo_dirs["cleaning"]), "--out-dir", str(tmp_path / "f")]) == 2
+
+
+def test_learned_avoid_set_is_kept_out_of(demo_dirs):
+    """posneg+safe: the barrier g(s) = max(vol phi, tau - vol N) at the stopping point never goes below zero."""
+    from ergimit.arm.plan import SAFE, learned_safety
+
+    planner = ArmPlanner(safety="learned")
+    defs = learn_definitions(CLEANING, load_demos(demo_dirs["cleaning"]), planner)
+    assert set(defs) == set(DEFINITIONS) | {SAFE} and np.array_equal(defs[SAFE].phi_k, defs["posneg"].phi_k)
+    ls = learned_safety(defs[SAFE]).learned
+    basis = defs[SAFE].basis
+    avoid = lambda p: np.maximum(ls.volume * basis.density(ls.phi_k, p),  # noqa: E731
+                                 ls.threshold - ls.volume * basis.density(ls.negatives_k, p))
+    axes, _ = defs[SAFE].density_grid(81)
+    grid = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, 2)
+    assert (avoid(grid) < 0).mean() > 0.01  # there is something to avoid
+    assert learned_safety(defs["posneg"]) is None
+    start = np.array([0.36, 0.0])  # on the far side of the object from most of the workspace
+    assert avoid(start[None])[0] > 0
+    x = plan(CLEANING, defs[SAFE], start, 15.0, seed=1, planner=planner).trajectory.states
+    stop = x[:, :2] + x[:, 2:] * np.abs(x[:, 2:]) / (2 * planner.accel_limit)
+    assert avoid(stop).min() >= -1e-6
