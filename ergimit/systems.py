@@ -105,17 +105,19 @@ def braking_room(pos, vel, edge, a):
 def braking_bound(pos, vel, edge, a, dt, alpha):
     """Largest acceleration u, held over dt, that keeps h(x_{k+1}) >= (1 - alpha) h(x_k), h = braking_room.
 
-    The step is exact for constant u: pos' = pos + (vel + vel') dt / 2, vel' = vel + u dt, so the
-    condition pos' + vel'|vel'| / (2a) <= edge' (edge' = edge - (1 - alpha) h(x_k)) is solved for vel'.
-    alpha = 1 is the hard filter h(x_{k+1}) >= 0 (a discrete-time control barrier function).
+    The step is exact for constant u: pos' = pos + (vel + w) dt / 2 with w = vel + u dt, so with
+    gap = edge' - pos - vel dt / 2 (edge' = edge - (1 - alpha) h(x_k)) the end-of-step speed w solves
+    w dt / 2 + w^2 / (2a) = gap. With no room left (gap < 0) the axis must come back to edge' within
+    the step, w = 2 gap / dt (stricter than the stopping point alone, which would let the position
+    stay beyond the edge while moving back). alpha = 1 is the hard filter h(x_{k+1}) >= 0.
     """
     edge_eff = edge - (1.0 - alpha) * braking_room(pos, vel, edge, a)
-    c0 = pos + vel * dt / 2.0 - edge_eff
-    if c0 <= 0.0:
-        vn = a * (-dt / 2.0 + np.sqrt(dt * dt / 4.0 - 2.0 * c0 / a))
+    gap = edge_eff - pos - 0.5 * vel * dt
+    if gap < 0.0:
+        w = 2.0 * gap / dt
     else:
-        vn = a * (dt / 2.0 - np.sqrt(dt * dt / 4.0 + 2.0 * c0 / a))
-    return (vn - vel) / dt
+        w = a * (-0.5 * dt + np.sqrt(0.25 * dt * dt + 2.0 * gap / a))
+    return (w - vel) / dt
 
 
 def _make_rk4(f):
