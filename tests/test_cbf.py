@@ -112,3 +112,21 @@ def test_safety_yaml_is_read_and_bad_files_get_one_sentence(tmp_path):
             load_safety(bad)
         msg = str(err.value)
         assert words in msg and str(bad) in msg and msg.count(". ") == 0, msg
+
+
+def test_reconstruct_honours_a_keep_out_file_on_the_cart_pole(tmp_path, capsys):
+    """`reconstruct upright --safety FILE.yaml`: a box over the cart position x = 1..6 m is not entered (by more than
+    a millimetre: the barrier holds at the 30 Hz control samples, linearised; the 60 Hz rows see within a step)."""
+    from ergimit.cli import main
+    from ergimit.trajectories import read_trajectory
+
+    f = tmp_path / "keep-out.yaml"
+    f.write_text("keep_out:\n  - box: {lo: {x: 1.0}, hi: {x: 6.0}}\n")
+    assert main(["reconstruct", "upright", "--duration", "10", "--safety", str(f), "--out", str(tmp_path / "r.csv")]) == 0
+    x = read_trajectory(tmp_path / "r.csv").column("x")
+    assert x.max() <= 1.0 + 1e-3 and x.min() < -0.5  # it kept out and still moved
+    f.write_text("keep_out:\n  - box: {lo: {y: 1.0}, hi: {y: 6.0}}\n")
+    assert main(["reconstruct", "upright", "--safety", str(f), "--out", str(tmp_path / "s.csv")]) == 2
+    err = capsys.readouterr().err
+    assert str(f) in err and "'y' is not a position state" in err and not (tmp_path / "s.csv").exists()
+    assert main(["reconstruct", "upright", "--safety", "learned", "--out", str(tmp_path / "s.csv")]) == 2
