@@ -64,7 +64,7 @@ def draw_layout(ax, task: TaskLayout) -> None:
             ax.axhline(y, color="0.6", linewidth=0.4, zorder=2)
         for i, j in zip(*np.nonzero(~task.reachable_cells())):  # wholly inside the keep-out: not counted
             ax.add_patch(mp.Rectangle((ex[i], ey[j]), ex[i + 1] - ex[i], ey[j + 1] - ey[j], facecolor="none",
-                                      edgecolor="0.5", hatch="xx", linewidth=0.0, zorder=2))
+                                      edgecolor="0.35", hatch="xx", linewidth=0.8, zorder=4))
     b = task.bounds
     ax.set_xlim(*b[0])
     ax.set_ylim(*b[1])
@@ -166,8 +166,8 @@ def _score_boxes(ax, scores) -> None:
         offsets = np.linspace(-0.15, 0.15, len(values)) if len(values) > 1 else np.zeros(len(values))
         ax.plot(i + offsets, values, "o", color=COLORS[name], markersize=3.5, alpha=0.85, zorder=3)
         collided = int(scores.loc[scores["definition"] == name, "collided"].sum())
-        ax.text(i, -0.06, f"{collided}/{len(values)} contact\n{int((values == 0).sum())}/{len(values)} score 0",
-                ha="center", va="top", fontsize=7)
+        ax.text(i, -0.06, f"{collided}/{len(values)}\ncontact\n{int((values == 0).sum())}/{len(values)}\nscore 0",
+                ha="center", va="top", fontsize=6 if len(names) > 3 else 7)
     ax.set_xticks(range(len(names)), names, fontsize=7 if len(names) > 3 else None)
     for tick, name in zip(ax.get_xticklabels(), names):
         tick.set_color(COLORS[name])
