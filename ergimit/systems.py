@@ -82,6 +82,44 @@ def double_integrator_h(x, p, out):
         out[n + i, i] = 1.0
 
 
+# ---------------------------------------------------------------------------------------------
+# Braking room: the one formula for a position limit on a double-integrator axis (the cart on its
+# track, the arm's end effector in its box, a keep-out's side). Used by the controller's barrier
+# functions, the simulated operators and the recorder alike.
+# ---------------------------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def stopping_point(pos, vel, a):
+    """Where an axis moving at vel stops when braking at a: pos + vel |vel| / (2 a)."""
+    return pos + vel * abs(vel) / (2.0 * a)
+
+
+@njit(cache=True)
+def braking_room(pos, vel, edge, a):
+    """h = room left before an upper limit `edge` minus the braking distance at a: edge - stopping point."""
+    return edge - stopping_point(pos, vel, a)
+
+
+@njit(cache=True)
+def braking_bound(pos, vel, edge, a, dt, alpha):
+    """Largest acceleration u, held over dt, that keeps h(x_{k+1}) >= (1 - alpha) h(x_k), h = braking_room.
+
+    The step is exact for constant u: pos' = pos + (vel + w) dt / 2 with w = vel + u dt, so with
+    gap = edge' - pos - vel dt / 2 (edge' = edge - (1 - alpha) h(x_k)) the end-of-step speed w solves
+    w dt / 2 + w^2 / (2a) = gap. With no room left (gap < 0) the axis must come back to edge' within
+    the step, w = 2 gap / dt (stricter than the stopping point alone, which would let the position
+    stay beyond the edge while moving back). alpha = 1 is the hard filter h(x_{k+1}) >= 0.
+    """
+    edge_eff = edge - (1.0 - alpha) * braking_room(pos, vel, edge, a)
+    gap = edge_eff - pos - 0.5 * vel * dt
+    if gap < 0.0:
+        w = 2.0 * gap / dt
+    else:
+        w = a * (-0.5 * dt + np.sqrt(0.25 * dt * dt + 2.0 * gap / a))
+    return (w - vel) / dt
+
+
 def _make_rk4(f):
     @njit(cache=True)
     def rk4_step(x, u, p, dt, out):

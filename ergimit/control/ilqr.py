@@ -13,7 +13,7 @@ and a backtracking forward pass with that feedback keeps the refined plan only i
 import numpy as np
 from numba import njit
 
-from .kernels import (_accumulate_F, _dfdx, _features_and_tables, _h, _limit, _rk4, _running_cost, rollout_cost,
+from .kernels import (_accumulate_F, _dfdx, _features_and_tables, _h, _rk4, _running_cost, _safe, rollout_cost,
                       sac_plan, update_memory)
 
 
@@ -215,6 +215,8 @@ def _forward(sys_id, p, x0, U, X, kff, Kfb, alpha, dt, lim, spec, c_past, t_past
     uc = np.empty(m)
     ck = np.zeros(M)
     bar_idx, bar_lo, bar_hi, bar_w = barrier
+    wd = 2.0 * q * spec[7] / (t_past + N * dt)
+    phi = spec[6]
     Jr = 0.0
     Xn[0, :] = x0
     for j in range(N):
@@ -223,14 +225,19 @@ def _forward(sys_id, p, x0, U, X, kff, Kfb, alpha, dt, lim, spec, c_past, t_past
             for r in range(ns):
                 acc += Kfb[j, i, r] * (Xn[j, r] - X[j, r])
             uc[i] = acc
-        _limit(Xn[j], uc, lim, dt, ua)
+        _safe(Xn[j], uc, lim, spec, dt, ua)
         Un[j, :] = ua
         Jr += dt * _running_cost(Xn[j], ua, R, bar_idx, bar_lo, bar_hi, bar_w)
         _rk4(sys_id, Xn[j], ua, p, dt, Xn[j + 1], k1, k2, k3, k4, tmp)
         _features_and_tables(Xn[j + 1], spec, z, dz, cos_t, dsin_t)
         _accumulate_F(cos_t, dt, work, ck)
+        if wd != 0.0:  # the running density term, as rollout_cost adds it
+            dens = 0.0
+            for r in range(M):
+                dens += phi[r] * work[r]
+            if dens < 0.0:
+                Jr -= wd * dens
     Lam = spec[5]
-    phi = spec[6]
     total = t_past + N * dt
     eps = 0.0
     for r in range(M):
@@ -417,7 +424,7 @@ def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, U0, lim, spec, q, R, b
         _, _, ok = ilqr_refine(sys_id, p, x, U, dt, lim, spec, c_past, tp, q * scale, R, barrier, mu, alphas)
         if ok:
             n_ilqr += 1
-        _limit(x, U[0], lim, dt, ua)
+        _safe(x, U[0], lim, spec, dt, ua)
         h = dt / substeps
         for sub in range(substeps):
             row = step * substeps + sub

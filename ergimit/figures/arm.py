@@ -14,11 +14,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..arm.plan import DEFINITIONS, avoidance_margin
+from ..arm.plan import DEFINITIONS, SAFE, avoidance_margin
 from ..arm.scores import score
 from ..arm.tasks import CleaningTask, ReachingTask, TaskLayout
 from ..definitions import TaskDefinition
-from .style import COLORS, use_style
+from .style import COLORS as _STYLE_COLORS
+from .style import use_style
+
+COLORS = {**_STYLE_COLORS, SAFE: "#1F7A7A"}
 
 OBSTACLE = "#C0392B"
 TARGET = "#2A6FBB"
@@ -59,6 +62,9 @@ def draw_layout(ax, task: TaskLayout) -> None:
             ax.axvline(x, color="0.6", linewidth=0.4, zorder=2)
         for y in ey[1:-1]:
             ax.axhline(y, color="0.6", linewidth=0.4, zorder=2)
+        for i, j in zip(*np.nonzero(~task.reachable_cells())):  # wholly inside the keep-out: not counted
+            ax.add_patch(mp.Rectangle((ex[i], ey[j]), ex[i + 1] - ex[i], ey[j + 1] - ey[j], facecolor="none",
+                                      edgecolor="0.35", hatch="xx", linewidth=0.8, zorder=4))
     b = task.bounds
     ax.set_xlim(*b[0])
     ax.set_ylim(*b[1])
@@ -97,16 +103,17 @@ def _colorbar(fig, image, ax, label="density (1/m$^2$)"):
 
 
 def reaching_figure(task: ReachingTask, definitions: dict, runs: dict, run: int):
-    """Fig. 5: posonly and posneg definitions (each on its own zero-centred scale) with run `run` of each."""
+    """Fig. 5: posonly and posneg definitions (each on its own zero-centred scale) with run `run` of each
+    (and posneg+safe, the posneg definition behind its learned barrier, when `runs` holds it)."""
     plt = use_style()
-    names = ("posonly", "posneg")
-    fig, axes = plt.subplots(1, 2, figsize=(8.4, 5.0))
+    names = ("posonly", "posneg") + ((SAFE,) if SAFE in runs else ())
+    fig, axes = plt.subplots(1, len(names), figsize=(4.2 * len(names), 5.0))
     for ax, name in zip(axes, names):
         image = draw_definition(ax, task, definitions[name], _halfrange(definitions[name]))
         draw_layout(ax, task)
         draw_path(ax, *_run_arrays(runs[name]))
         n_demo = len(definitions[name].provenance.get("demos", []))
-        ax.set_title(f"{name} ({n_demo} demos)\nrun {run}: {_outcome(task, runs[name])}", color=COLORS[name],
+        ax.set_title(f"{name}{' (learned barrier)' if name == SAFE else ''} ({n_demo} demos)\nrun {run}: {_outcome(task, runs[name])}", color=COLORS[name],
                      fontweight="bold")
         _colorbar(fig, image, ax)
     handles, labels = axes[0].get_legend_handles_labels()
@@ -142,24 +149,27 @@ def cleaning_figure(task: CleaningTask, definitions: dict, demos: tuple, run_fra
     ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.15), ncol=3, fontsize=7)
     _colorbar(fig, image, ax)
     _score_boxes(axes[2], scores)
-    fig.suptitle("Cleaning around an object (5 x 5 coverage grid in grey)")
+    n_cells = int(task.reachable_cells().sum())
+    fig.suptitle(f"Cleaning around an object (5 x 5 grid in grey; coverage over the {n_cells} cells with area "
+                 "outside the keep-out, the crossed cell lies wholly inside it)")
     return fig
 
 
 def _score_boxes(ax, scores) -> None:
     """(c) scores by definition: boxes, every run as a dot, median solid black, mean dotted black."""
-    data = [scores.loc[scores["definition"] == n, "score"].to_numpy(float) for n in DEFINITIONS]
-    ax.boxplot(data, positions=range(len(DEFINITIONS)), widths=0.55, showmeans=True, meanline=True,
+    names = DEFINITIONS + ((SAFE,) if (scores["definition"] == SAFE).any() else ())
+    data = [scores.loc[scores["definition"] == n, "score"].to_numpy(float) for n in names]
+    ax.boxplot(data, positions=range(len(names)), widths=0.55, showmeans=True, meanline=True,
                showfliers=False, medianprops={"color": "black", "linewidth": 1.6},
                meanprops={"color": "black", "linestyle": ":", "linewidth": 1.4})
-    for i, (name, values) in enumerate(zip(DEFINITIONS, data)):
+    for i, (name, values) in enumerate(zip(names, data)):
         offsets = np.linspace(-0.15, 0.15, len(values)) if len(values) > 1 else np.zeros(len(values))
         ax.plot(i + offsets, values, "o", color=COLORS[name], markersize=3.5, alpha=0.85, zorder=3)
         collided = int(scores.loc[scores["definition"] == name, "collided"].sum())
-        ax.text(i, -0.06, f"{collided}/{len(values)} contact\n{int((values == 0).sum())}/{len(values)} score 0",
-                ha="center", va="top", fontsize=7)
-    ax.set_xticks(range(len(DEFINITIONS)), DEFINITIONS)
-    for tick, name in zip(ax.get_xticklabels(), DEFINITIONS):
+        ax.text(i, -0.06, f"{collided}/{len(values)}\ncontact\n{int((values == 0).sum())}/{len(values)}\nscore 0",
+                ha="center", va="top", fontsize=6 if len(names) > 3 else 7)
+    ax.set_xticks(range(len(names)), names, fontsize=7 if len(names) > 3 else None)
+    for tick, name in zip(ax.get_xticklabels(), names):
         tick.set_color(COLORS[name])
     ax.set_ylim(-0.25, 1.05)
     ax.set_ylabel("score m (coverage, 0 if too near)")

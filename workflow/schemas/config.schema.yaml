@@ -107,6 +107,8 @@ properties:
           sac_every: {type: integer, minimum: 0, description: "sac+ilqr: SAC's action search every this many control steps"}
           ilqr_mu: {type: number, minimum: 0}
           start_spread: {type: number, minimum: 0, description: "rad: each seed starts at theta = pi + U(-s, s)"}
+          density_weight: {type: number, minimum: 0}
+          wall_alpha: {type: number, exclusiveMinimum: 0, maximum: 1}
   stats:
     description: the statistics beside the paper's paired tests (docs/method.md §6)
     type: object
@@ -187,3 +189,8 @@ properties:
         $ref: "#/properties/reconstruction/properties/sac"
         default: {}
       figure_run: {type: integer, minimum: 1, default: 1, description: the run drawn in Figs. 5 and 6}
+      safety:
+        description: "learned: also run posneg behind the barrier of its learned avoid set (column posneg+safe)"
+        enum: [none, learned]
+        default: learned
+      safety_threshold: {type: number, exclusiveMinimum: 0, default: 1.0, description: "avoid set: negatives' density above this x uniform where posneg < 0"}
