@@ -195,12 +195,10 @@ def test_an_explicit_start_is_used_as_given():
         assert np.array_equal(reconstruct(upright(), plant, 0.2, seed=seed, x0=x0).trajectory.states[0], x0)
 
 
-def _spec(definition):
-    from ergimit.control.sac import per_dimension_inv_h
+def _spec(definition, density_weight=0.0):
+    from ergimit.control.sac import make_spec
 
-    b = definition.basis
-    return (np.array([0, 1]), np.asarray(definition.space.lo, float), b.L.copy(), np.array([True, False]),
-            per_dimension_inv_h(b), b.Lambda_k.copy(), definition.phi_k.copy())
+    return make_spec(definition, [0, 1], density_weight)
 
 
 def test_ilqr_ergodic_gradient_and_curvature_match_finite_differences():
@@ -231,13 +229,15 @@ def test_ilqr_ergodic_gradient_and_curvature_match_finite_differences():
         assert np.all(lx[2:] == 0) and np.all(lxx[2:] == 0) and np.all(lxx[:, 2:] == 0)
 
 
-def test_ilqr_step_lowers_the_horizon_cost_or_keeps_the_plan():
-    """One iLQR step from a poor plan near the upright returns a plan whose rollout costs less (never more)."""
+@pytest.mark.parametrize("eta", [0.0, 0.5])
+def test_ilqr_step_lowers_the_horizon_cost_or_keeps_the_plan(eta):
+    """One iLQR step from a poor plan near the upright returns a plan whose rollout costs less (never more),
+    its cost being the one SAC's rollout computes (running density term included)."""
     from ergimit.control import ilqr, kernels
 
     plant, d = load_plant(), upright()
-    spec = _spec(d)
-    lim = np.array([[2, 3, -4.95, 4.95, 7.0, 20.0]])
+    spec = _spec(d, eta)
+    lim = np.array([[2, 3, -4.95, 4.95, 7.0, 20.0, 1.0]])
     barrier = (np.array([2]), np.array([-1.5]), np.array([1.5]), np.array([5.0]))
     R, N, dt = np.array([0.01]), 60, 1 / 30
     c_past = d.basis.c_k(np.linspace(0, 5, 50), np.zeros((50, 2)))

@@ -42,8 +42,10 @@ SAFE = "posneg+safe"   # posneg run behind the barrier of its learned avoid set 
 SAFETY_MODES = ("none", "learned")
 POSNEG_POSITIVES = {"reaching": 13, "cleaning": 3}  # positives in the paper's posneg definitions
 CONTACT_REACH = 0.035  # m: the fingers can touch an obstacle when the grasp point is this close to its side
+# The arm keeps pure SAC (the iLQR refinement was chosen on the cart-pole) with the running density term
+# (eta = 0.5, chosen on the synthetic ring task; docs/engine.md "The first move from rest").
 ARM_SAC = SACConfig(q=1.0e3, R=0.01, horizon=1.0, dt=0.05, substeps=1, barrier_weight=100.0, explore=0.05,
-                    controller="sac")  # the arm keeps pure SAC (the iLQR refinement was chosen on the cart-pole)
+                    controller="sac", density_weight=0.5)
 
 
 @dataclass(frozen=True)

@@ -49,7 +49,7 @@ class SACConfig:
     sac_every: int = 2             # sac+ilqr: SAC's action search every this many control steps (0: never)
     ilqr_mu: float = 1e-3          # sac+ilqr: regularisation added to the iLQR control Hessian
     start_spread: float = 0.01     # rad (cart-pole): the hanging start's theta is pi + U(-s, s), drawn from the seed
-    density_weight: float = 0.5    # eta: running density term -(2 q eta / (t_i + T)) phi(x) (docs/engine.md)
+    density_weight: float = 0.0    # eta: running penalty on negative density (docs/engine.md); arm: 0.5
     wall_alpha: float = 1.0        # alpha of the walls' barrier h(x_k+1) >= (1 - alpha) h(x_k) (1: hard filter)
 
     def to_dict(self) -> dict:
