@@ -150,6 +150,20 @@ def test_unmet_arm_claims_are_listed_with_their_numbers_and_cause():
     assert why == ["the numbers: median score 0.40.", "likely cause: The bowl is in the middle."]
 
 
+def test_arm_claims_partly_met_are_listed_as_partly():
+    text = ("### The paper's claims, and what came out\n\n- posneg cleaning, no contact and median score >= 0.9: "
+            "**partly met** (0/10 with contact, median score 0.83).\n\nWhy posneg cleaning falls short. "
+            "None of its 10 runs scored 0: the shortfall is coverage.\n")
+    (title, v, why), = arm_failures(text)
+    assert v == "partly" and why[0] == "the numbers: 0/10 with contact, median score 0.83."
+
+
+def test_arm_verdict_of_a_two_part_claim():
+    from ergimit.arm.summary import _verdict
+
+    assert [_verdict(True, True), _verdict(True, False), _verdict(False, True)] == ["met", "partly met", "not met"]
+
+
 def test_a_subject_page_shows_its_shortfall(tmp_path):
     png = tmp_path / "f.png"
     png.write_bytes(b"\x89PNG\r\n\x1a\n")

@@ -130,14 +130,19 @@ def _band_density(task: CleaningTask, definition) -> tuple[float, float, float]:
     return float(v[band].mean()), float(v[gap >= BAND].mean()), float((cut & band).sum() / cut.sum())
 
 
+def _verdict(safe: bool, covers: bool) -> str:
+    """A two-part claim (keeps clear, and scores enough): "partly met" when it keeps clear but scores less."""
+    return "met" if safe and covers else "partly met" if safe else "not met"
+
+
 def _safe_check(t: pd.DataFrame, task: str) -> list[str]:
     """posneg+safe: no contact in any run (and, cleaning, median score >= COVERAGE_GOAL)."""
     if SAFE not in t.index:
         return []
     r = t.loc[SAFE]
-    ok = r["collided"] == 0 and (task != "cleaning" or r["median"] >= COVERAGE_GOAL)
+    verdict = _verdict(r["collided"] == 0, task != "cleaning" or r["median"] >= COVERAGE_GOAL)
     goal = f" and median score >= {COVERAGE_GOAL}" if task == "cleaning" else ""
-    return [f"- {SAFE} {task}, no contact in any of {r['runs']} runs{goal}: **{'met' if ok else 'not met'}** "
+    return [f"- {SAFE} {task}, no contact in any of {r['runs']} runs{goal}: **{verdict}** "
             f"({r['collided']}/{r['runs']} with contact, {r['failed']}/{r['runs']} scoring 0, median score "
             f"{r['median']:.2f}, mean {r['mean']:.2f})."]
 
@@ -149,9 +154,10 @@ def _checks(by_task: dict) -> tuple[list[str], list[str]]:
         b, t = by_task["cleaning"]
         pn = t.loc["posneg"]
         need = int(np.ceil(0.9 * pn["runs"]))
-        ok = pn["runs"] - pn["collided"] >= need and pn["median"] >= COVERAGE_GOAL
+        verdict = _verdict(pn["runs"] - pn["collided"] >= need, pn["median"] >= COVERAGE_GOAL)
+        ok = verdict == "met"
         lines.append(f"- posneg cleaning, no contact in >= {need} of {pn['runs']} runs and median score >= "
-                     f"{COVERAGE_GOAL}: **{'met' if ok else 'not met'}** ({pn['collided']}/{pn['runs']} runs with contact, "
+                     f"{COVERAGE_GOAL}: **{verdict}** ({pn['collided']}/{pn['runs']} runs with contact, "
                      f"{pn['failed']}/{pn['runs']} scoring 0 (contact or within the keep-out), median score "
                      f"{pn['median']:.2f}, median coverage ignoring safety {pn['extra']}).")
         if not ok:
@@ -194,7 +200,8 @@ def _cleaning_note(b: dict, t: pd.DataFrame) -> str:
     early = int((failed["first_in_zone_s"] <= EARLY_S).sum())
     parts = [f"Why posneg cleaning falls short. {len(failed)} of its {len(pn)} runs scored 0 "
              f"({int(failed['collided'].sum())} touching the bowl), {early} of them entering the keep-out within "
-             f"{EARLY_S:g} s of the start."]
+             f"{EARLY_S:g} s of the start." if len(failed) else
+             f"Why posneg cleaning falls short. None of its {len(pn)} runs scored 0: the shortfall is coverage."]
     if len(failed) and early == len(failed):
         centred = np.hypot(*(task.bounds.mean(axis=1) - (task.obstacle.x, task.obstacle.y))) < task.obstacle.radius
         parts.append("Each failure happens on the plan's first move from rest: with almost no memory yet, the "

@@ -63,7 +63,8 @@ def rules(duration: float, gap: float) -> list[str]:
         f"{NEGONLY_HOLD:.0%} of the run ({NEGONLY_HOLD * duration:g} s; the paper's example is inverted for the "
         "last third of its run); **partly** if some enter the success set but none stays that long; else "
         "**does not reproduce**.",
-        "- Robot-arm claims: met or not met by the thresholds stated with each of them below.",
+        "- Robot-arm claims: met or not met by the thresholds stated with each of them below; a claim of two parts "
+        "(keeps clear of the object, and scores enough) is **partly** met when only the first holds.",
     ]
 
 
@@ -259,11 +260,12 @@ def arm_failures(arm_text: str) -> list[tuple[str, str, list[str]]]:
     notes = [s.strip() for s in section if s.strip() and not s.startswith("-")]
     failed = []
     for s in section:
-        if s.startswith("- ") and "**not met**" in s:
-            title, _, rest = s[2:].partition(": **not met**")
-            why = [f"the numbers: {rest.strip(' .()')}."] + [
-                "likely cause: " + re.sub(r"^Why [^.]*\.\s*", "", n) for n in notes if _mentions(n, title)]
-            failed.append((f"robot arm: {title}", "does not reproduce", why))
+        for mark, verdict in (("not met", "does not reproduce"), ("partly met", "partly")):
+            if s.startswith("- ") and f"**{mark}**" in s:
+                title, _, rest = s[2:].partition(f": **{mark}**")
+                why = [f"the numbers: {rest.strip(' .()')}."] + [
+                    "likely cause: " + re.sub(r"^Why [^.]*\.\s*", "", n) for n in notes if _mentions(n, title)]
+                failed.append((f"robot arm: {title}", verdict, why))
     return failed
 
 
