@@ -1,9 +1,9 @@
 """Headless Chromium for the report tests: lay a page out at a given width and measure it (images loaded,
 anchors that exist, every table's columns inside the viewport, the banner's text), and take screenshots.
 
-Regenerate the screenshots of docs/img/ from a report folder (e.g. of `snakemake --configfile config/small.yaml`):
+Regenerate the screenshots of docs/img/ from a report folder (of the default study, `snakemake --cores all`):
 
-    python tests/browser.py results/small/report docs/img
+    python tests/browser.py results/report docs/img
 """
 
 from __future__ import annotations
@@ -94,5 +94,5 @@ if __name__ == "__main__":
     if len(sys.argv) != 3:
         sys.exit(__doc__)
     with tempfile.TemporaryDirectory() as tmp:
-        for p in screenshots(Path(sys.argv[1]), Path(sys.argv[2]), Path(tmp)):
+        for p in screenshots(Path(sys.argv[1]).resolve(), Path(sys.argv[2]).resolve(), Path(tmp)):
             print(f"wrote {p}")
