@@ -44,8 +44,8 @@ def test_same_bytes_as_learn_one_definition_at_a_time(tmp_path):
     assert sorted(p.name for p in out.iterdir()) == ["negonly.json", "posneg.json", "posonly.json"]
     pos = [tmp_path / "sel" / "demos" / f"{i}.csv" for i in ("s3a1", "s3a2")]
     neg = [tmp_path / "sel" / "demos" / f"{i}.csv" for i in ("s1a1", "s1a2")]
-    for name, args in (("posonly", pos), ("negonly", ["--negative", *neg, "--uniform"]),
-                       ("posneg", [*pos, "--negative", *neg])):
+    negative = [a for n in neg for a in ("--negative", n)]   # one file a --negative
+    for name, args in (("posonly", pos), ("negonly", [*negative, "--uniform"]), ("posneg", [*pos, *negative])):
         one = tmp_path / f"{name}.json"
         r = ergimit("learn", *args, "--negative-weight", 0.4, "--K", 6, "--out", one)
         assert r.returncode == 0, r.stderr
