@@ -15,7 +15,6 @@ from .errors import InputError
 # A user's commands, listed first by `--help` in this order.
 USER_COMMANDS = {
     "learn": ("ergimit.commands.learn", "learn a task definition (JSON) from positive and negative demos"),
-    "learn-subject": ("ergimit.commands.learn_subject", "learn all of a subject's task definitions from its selection.csv"),
     "reconstruct": ("ergimit.commands.reconstruct", "run ergodic MPC on a task definition and write the run"),
     "evaluate": ("ergimit.commands.evaluate", "success time and ergodic metric of a cart-pole run (JSON)"),
     "validate": ("ergimit.commands.validate", "check a raw study folder (study.yaml, participants.csv, trials/)"),
@@ -31,6 +30,7 @@ PIPELINE_STEPS = {
     "simulate-expert": ("ergimit.commands.simulate_expert", "the expert study folder: 3 optimal demos, 3 deliberate failures"),
     "calibrate": ("ergimit.commands.calibrate", "the simulated participants against the calibration targets (report)"),
     "select": ("ergimit.commands.select", "select a subject's positive and negative demos from a study (selection.csv)"),
+    "learn-subject": ("ergimit.commands.learn_subject", "learn all of a subject's task definitions from its selection.csv"),
     "reconstruct-subject": ("ergimit.commands.reconstruct_subject", "reconstruct a subject's task definitions for every seed"),
     "metrics": ("ergimit.commands.metrics", "evaluate every demo and reconstruction into metrics.csv"),
     "stats": ("ergimit.commands.stats", "the study's paired comparisons (comparisons.csv) from metrics.csv"),
@@ -65,6 +65,7 @@ EXAMPLES = {
     "simulate-expert": "python -m ergimit simulate-expert --out results/expert",
     "calibrate": "python -m ergimit calibrate results/study --out results/calibration",
     "select": "python -m ergimit select results/study --subject S01 --out-table S01/selection.csv --out-demos S01/demos",
+    "learn-subject": "python -m ergimit learn-subject S01/selection.csv --out-dir S01/definitions",
     "reconstruct-subject": "python -m ergimit reconstruct-subject S01/posneg.json --study results/study --seeds 0 1 "
                            "--out S01/reconstructions/posneg",
     "metrics": "python -m ergimit metrics --selection S01/selection.csv --reconstructions S01/reconstructions/posneg "

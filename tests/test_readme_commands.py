@@ -34,7 +34,7 @@ PLACEHOLDERS = {
     "python": {"PATH": "imported-study", "EXPORTS": "exports", "S": "R01"},
 }
 INTERACTIVE = ("record", "replay")
-LINKED = ("Snakefile", "workflow", "config", "profiles", "data", "environment.txt")
+LINKED = ("Snakefile", "workflow", "config", "profiles", "data", "docs", "environment.txt")
 
 
 def documented_commands() -> list[tuple[str, str]]:

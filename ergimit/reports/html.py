@@ -206,6 +206,7 @@ def stats_docs() -> dict:
 
 
 MAX_INLINE_ROWS = 60   # longer tables (e.g. every attempt) are linked, not inlined
+COLUMNS_PER_TABLE = 7  # a wider table is shown in groups of this many columns beside its keys
 
 STATS_TITLES = {"comparisons": ("The paired comparisons",
                                 "Each comparison a vs b over the subjects that have both: paired t test, Holm-adjusted "
@@ -217,8 +218,8 @@ STATS_TITLES = {"comparisons": ("The paired comparisons",
 
 
 def csv_table(path: str | Path, docs: dict, out_dir: str | Path | None = None) -> str:
-    """A CSV of results/stats/ as an HTML table with its title, caption and column descriptions; a table much
-    wider than long is shown transposed, so that it fits a laptop screen."""
+    """A CSV of results/stats/ as HTML tables with its title, caption and column descriptions: a wide table in
+    groups of columns (keys repeated), a very long one linked, so that each fits a laptop screen."""
     path = Path(path)
     frame = pd.read_csv(path, keep_default_na=False, na_values=[""])
     title, caption, columns = docs.get(path.stem) or (STATS_TITLES.get(path.stem, (path.stem, ""))[0],
@@ -233,15 +234,15 @@ def csv_table(path: str | Path, docs: dict, out_dir: str | Path | None = None) -
         out.append(f'<p>{frame.shape[0]} rows of {frame.shape[1]} columns: too long to read here; '
                    f'<a href="{esc(os.path.relpath(path, out_dir))}">the CSV</a>.</p>' if out_dir else
                    f"<p>{frame.shape[0]} rows of {frame.shape[1]} columns, in {esc(path.name)}.</p>")
-    elif frame.shape[1] > 10 and frame.shape[0] <= 12:
-        keys = [c for c in frame.columns[:2] if frame[c].dtype == object] or [frame.columns[0]]
-        header = [esc(" / ".join(keys))] + [esc(" / ".join(str(v) for v in r)) for r in frame[keys].itertuples(index=False)]
-        rows = [[f"<b>{esc(c)}</b>"] + [cell(v) for v in frame[c]] for c in frame.columns if c not in keys]
-        out.append(table(header, rows, text_columns=1, css="wide"))
     else:
-        rows = [[cell(v) for v in r] for r in frame.itertuples(index=False)]
-        out.append(table([esc(c) for c in frame.columns], rows, text_columns=1,
-                         css="wide" if frame.shape[1] > 8 else ""))
+        # a wide table is split into column groups, each repeating the key columns, so each fits a laptop screen
+        keys = [c for c in frame.columns[:2] if not pd.api.types.is_numeric_dtype(frame[c])] or [frame.columns[0]]
+        rest = [c for c in frame.columns if c not in keys]
+        for i in range(0, len(rest), COLUMNS_PER_TABLE):
+            part = keys + rest[i:i + COLUMNS_PER_TABLE]
+            rows = [[cell(v) for v in r] for r in frame[part].itertuples(index=False)]
+            out.append(table([esc(c) for c in part], rows, text_columns=len(keys),
+                             css="wide" if len(part) > 6 else ""))
     if columns:
         out.append("<details><summary>Columns</summary><ul>" + "".join(
             f"<li><code>{esc(c)}</code>: {esc(d)}</li>" for c, d in columns.items()) + "</ul></details>")
