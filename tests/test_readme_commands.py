@@ -31,7 +31,7 @@ NOT_RUN = ("python -m pip install", "python -m pytest")
 # placeholder -> value, per program (a snakemake PATH is a study to analyse, an ergimit PATH a new one)
 PLACEHOLDERS = {
     "snakemake": {"PATH": "data/raw/example-real-operator", "OUT": "other-results"},
-    "python": {"PATH": "imported-study", "EXPORTS": "exports", "S": "R01"},
+    "python": {"PATH": "imported-study", "EXPORTS": "exports", "S": "R01", "COMMAND": "learn"},
 }
 INTERACTIVE = ("record", "replay")
 LINKED = ("Snakefile", "workflow", "config", "profiles", "data", "docs", "environment.txt")
