@@ -10,14 +10,18 @@ A batch folder (one task) holds
   (DETAIL_COLUMNS: start, seeds, what the score is made of, and when the arm first touched the
   obstacle or entered its avoidance zone, see plan.avoidance_margin);
 - manifest.json: task, seed, runs, duration, planner, demos and which of them each definition used.
-The same inputs give the same bytes (wall times are printed, not written).
+The same inputs give the same bytes (wall times are printed, not written), whatever the number of
+worker processes: each run is planned and executed on its own (own seeds, own pybullet clients) and
+the runs are gathered in DEFINITIONS then run order.
 """
 
 from __future__ import annotations
 
 import json
+import multiprocessing
 import shutil
 import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -55,17 +59,30 @@ class Batch:
 
 
 def run_batch(task: TaskLayout, demos_folder, runs: int, seed: int, duration: float,
-              planner: ArmPlanner = ArmPlanner()) -> Batch:
-    """Learn the three definitions from a demos folder and run each `runs` times (run r from the same start)."""
+              planner: ArmPlanner = ArmPlanner(), jobs: int = 1) -> Batch:
+    """Learn the three definitions from a demos folder and run each `runs` times (run r from the same start).
+
+    With `jobs` > 1 the runs are spread over that many worker processes (spawned, so that each
+    starts its own pybullet clients from a clean interpreter); the batch is the same either way.
+    """
     if runs < 1:
         raise InputError(f"the number of runs must be at least 1, got {runs}.")
     if not duration > 0:
         raise InputError(f"the run duration must be positive, got {duration} s.")
+    if jobs < 1:
+        raise InputError(f"the number of parallel jobs must be at least 1, got {jobs}.")
     wall0 = time.perf_counter()
     definitions = learn_definitions(task, load_demos(demos_folder), planner, source=str(demos_folder))
     batch = Batch(task, seed, duration, planner, definitions)
-    for name, definition in definitions.items():
-        batch.runs += [run_arm(task, name, definition, r, seed, duration, planner) for r in range(1, runs + 1)]
+    order = [(name, r) for name in definitions for r in range(1, runs + 1)]
+    args = ([task] * len(order), [n for n, _ in order], [definitions[n] for n, _ in order], [r for _, r in order],
+            [seed] * len(order), [duration] * len(order), [planner] * len(order))
+    workers = min(jobs, len(order))
+    if workers == 1:
+        batch.runs = list(map(run_arm, *args))
+    else:
+        with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+            batch.runs = list(pool.map(run_arm, *args))   # map keeps the submission (run) order
     batch.wall_time = time.perf_counter() - wall0
     return batch
 

@@ -1,9 +1,10 @@
 """`arm-run`: posonly, negonly and posneg definitions from an arm demos folder, N planned runs each on the arm.
 
-    python -m ergimit arm-run --task cleaning --demos DEMOS --runs 10 --seed 0 --duration 60 --out OUT
+    python -m ergimit arm-run --task cleaning --demos DEMOS --runs 10 --seed 0 --duration 60 --jobs 2 --out OUT
 
 Writes the batch folder OUT (definitions/, runs/, metrics.csv, tracking.csv, details.csv,
-manifest.json; see ergimit/arm/runs.py), built beside OUT and swapped in whole.
+manifest.json; see ergimit/arm/runs.py), built beside OUT and swapped in whole. --jobs N runs N of
+the runs at a time in worker processes; the folder is byte-identical for any N.
 """
 
 from __future__ import annotations
@@ -32,6 +33,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="learned: also run posneg behind the barrier of its learned avoid set (posneg+safe)")
     parser.add_argument("--safety-threshold", type=float, default=None,
                         help="learned avoid set: negatives' density above this x uniform where posneg < 0 (default 1)")
+    parser.add_argument("--jobs", type=int, default=1, metavar="N",
+                        help="runs in parallel, one worker process each (default 1; the output does not depend on it)")
     parser.add_argument("--out", required=True, type=Path, help="output folder (replaced if it holds an earlier batch)")
 
 
@@ -68,10 +71,12 @@ def run(args) -> int:
 
     if args.seed < 0:
         raise InputError(f"--seed must be a non-negative integer, got {args.seed}.")
+    if args.jobs < 1:
+        raise InputError(f"--jobs must be at least 1, got {args.jobs}.")
     task = get_task(args.task)
-    batch = run_batch(task, args.demos, args.runs, args.seed, args.duration, planner_from_args(args))
+    batch = run_batch(task, args.demos, args.runs, args.seed, args.duration, planner_from_args(args), jobs=args.jobs)
     write_batch(batch, args.out, args.demos)
     collided = sum(r.score.collided for r in batch.runs)
     print(f"{args.out}: {len(batch.runs)} {task.name} runs of {args.duration:g} s "
-          f"({args.runs} per definition), {collided} with contact; {batch.wall_time:.1f} s wall time.")
+          f"({args.runs} per definition), {collided} with contact; {batch.wall_time:.1f} s wall time, {args.jobs} job(s).")
     return 0

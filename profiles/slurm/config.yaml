@@ -47,7 +47,7 @@ set-resources:
   report_index:    {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   summarize:       {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   arm_demos:       {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
-  arm_run:         {runtime: 20, mem_mb: 2000, cpus_per_task: 1}
+  arm_run:         {runtime: 20, mem_mb: 2000, cpus_per_task: 2}   # threads: 2 (--jobs), one run per worker
   arm_summary:     {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   arm_figures:     {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
   sweep_learn:       {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}

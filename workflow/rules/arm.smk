@@ -48,6 +48,7 @@ rule arm_run:
         directory(f"{R}/arm/{{arm_task}}"),
     wildcard_constraints:
         arm_task="reaching|cleaning",
+    threads: 2
     params:
         runs=ARM["runs"],
         seed=ARM["seed"],
@@ -59,7 +60,8 @@ rule arm_run:
         ENV
     shell:
         "python -m ergimit arm-run --task {wildcards.arm_task} --demos {input} --runs {params.runs}"
-        " --seed {params.seed} --duration {params.duration} {params.planner} --out {output} > {log} 2>&1"
+        " --seed {params.seed} --duration {params.duration} {params.planner} --jobs {threads}"
+        " --out {output} > {log} 2>&1"
 
 
 rule arm_summary:
