@@ -132,6 +132,22 @@ def test_a_short_batch_is_deterministic(batches, demo_dirs, tmp_path):
     assert files and all((again / f).read_bytes() == (batches / "reaching" / f).read_bytes() for f in files)
 
 
+def test_parallel_runs_give_the_same_batch_folder_byte_for_byte(demo_dirs, tmp_path, capsys):
+    base = ["arm-run", "--task", "cleaning", "--demos", str(demo_dirs["cleaning"]), "--runs", "2", "--duration", "2",
+            "--seed", "3", "--safety", "learned"]
+    assert main(base + ["--jobs", "1", "--out", str(tmp_path / "j1")]) == 0
+    assert main(base + ["--jobs", "2", "--out", str(tmp_path / "j2")]) == 0
+    files = {name: sorted(p.relative_to(tmp_path / name) for p in (tmp_path / name).rglob("*") if p.is_file())
+             for name in ("j1", "j2")}
+    assert files["j1"] == files["j2"] and len(files["j1"]) == 4 + 4 * 2 + 4   # definitions, runs, 3 tables, manifest
+    for f in files["j1"]:
+        assert (tmp_path / "j1" / f).read_bytes() == (tmp_path / "j2" / f).read_bytes(), f
+    assert list(pd.read_csv(tmp_path / "j2" / "metrics.csv")["run"]) == [1, 2] * 4
+    capsys.readouterr()
+    assert main(base + ["--jobs", "0", "--out", str(tmp_path / "j0")]) == 2
+    assert "--jobs" in capsys.readouterr().err and not (tmp_path / "j0").exists()
+
+
 def test_summary_and_figures(batches, demo_dirs, tmp_path):
     out = tmp_path / "arm"
     args = ["arm-summary", str(batches / "reaching"), str(batches / "cleaning"), "--out-dir", str(out)]
