@@ -48,7 +48,7 @@ def _drive(plant, x0, u_cmd, lim, spec, dt, steps):
     x, xs = np.asarray(x0, float), [np.asarray(x0, float)]
     out = np.empty(plant.n_inputs)
     for _ in range(steps):
-        kernels._safe(x, np.asarray(u_cmd, float), lim, spec, dt, out)
+        kernels._safe(x, np.asarray(u_cmd, float), lim, spec, kernels.has_safety_sets(spec), dt, out)
         x = plant.step(x, out, dt)
         xs.append(x)
     return np.array(xs)

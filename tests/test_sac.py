@@ -215,8 +215,9 @@ def test_ilqr_ergodic_gradient_and_curvature_match_finite_differences():
 
     for x in (np.array([0.3, 1.2, 0.7, 0.0]), np.array([-2.0, -4.0, 0.0, 1.0])):
         lx, lxx = np.zeros(4), np.zeros((4, 4))
-        ilqr._ergodic_grad_hess(x, _spec(d), w, 0.5, lx, lxx, np.empty(n), np.empty(n), np.empty((n, K1)),
-                                np.empty((n, K1)), np.empty((n, K1)), np.zeros(n, np.int64), np.empty(M),
+        spec = _spec(d)
+        ilqr._ergodic_grad_hess(x, *spec[:5], w, 0.5, lx, lxx, np.empty(n), np.empty(n), np.empty((n, K1)),
+                                np.empty((n, K1)), np.empty((n, K1)), np.empty(M), np.empty(n), np.empty((n, n)),
                                 np.empty((n, n)))
         e, E = 1e-4, np.eye(4)
         grad = [(value(x + e * E[i]) - value(x - e * E[i])) / (2 * e) for i in range(2)]
@@ -243,8 +244,10 @@ def test_ilqr_step_lowers_the_horizon_cost_or_keeps_the_plan(eta):
     c_past = d.basis.c_k(np.linspace(0, 5, 50), np.zeros((50, 2)))
     for x0 in (np.array([0.2, 0.3, 3.0, 0.5]), np.array([-0.1, -0.5, 0.0, -1.0])):
         U = np.zeros((N, 1))
+        M = d.basis.k.shape[0]
         J0, J, ok = ilqr.ilqr_refine(0, plant.params, x0, U, dt, lim, spec, c_past, 5.0, 1e5, R, barrier, 1e-3,
-                                     np.array([1.0, 0.5, 0.25]))
+                                     np.array([1.0, 0.5, 0.25]), np.empty((N + 1, 4)), np.empty((N, 1)),
+                                     np.empty((N + 1, M)), np.empty(N + 1), 0.0, False)
         X = np.empty((N + 1, 4)); X[0] = x0
         again = kernels.rollout_cost(0, plant.params, U, dt, lim, spec, c_past, 5.0, 1e5, R, barrier, 0, X,
                                      np.empty((N, 1)), np.zeros((N + 1, d.basis.k.shape[0])), np.zeros(N + 1))

@@ -100,3 +100,40 @@ def test_grad_F_k_matches_finite_differences():
         e[d] = h
         fd = (b.F_k(x + e) - b.F_k(x - e)) / (2 * h)
         assert np.allclose(g[:, :, d], fd, atol=1e-6)
+
+
+@pytest.mark.parametrize("lo,hi,periodic", [((-np.pi, -10), (np.pi, 10), (True, False)),
+                                            ((0.0, -1.0, 2.0), (1.0, 1.0, 3.0), (False, False, False))])
+def test_compiled_basis_kernels_match_the_numpy_basis(lo, hi, periodic):
+    """The compiled tables, value, gradient and Hessian (2-D fast path and the general path) against Basis."""
+    from ergimit.control import basis as kb
+    from ergimit.control.sac import per_dimension_inv_h
+
+    b = Basis(lo, hi, 3)
+    n, K1, M = b.n, b.K + 1, b.k.shape[0]
+    rng = np.random.default_rng(3)
+    w = rng.normal(size=M)
+    arrays = (np.arange(n, dtype=np.int64), np.asarray(lo, float), b.L.copy(), np.array(periodic),
+              per_dimension_inv_h(b))
+    lo_a, hi_a = np.asarray(lo, float), np.asarray(hi, float)
+    for _ in range(3):
+        x = lo_a + (hi_a - lo_a) * rng.uniform(0.1, 0.9, size=n)
+        z, dz, cos_t, dsin_t, d2_t = np.empty(n), np.empty(n), np.empty((n, K1)), np.empty((n, K1)), np.empty((n, K1))
+        kb.tables(x, *arrays, z, dz, cos_t, dsin_t)
+        kb.second_derivative_table(cos_t, dz, d2_t)
+        work, acc, g, g2, H = np.empty(M), np.zeros(M), np.empty(n), np.empty(n), np.empty((n, n))
+        kb.accumulate_F(cos_t, 2.0, work, acc)
+        assert np.allclose(acc, 2.0 * b.F_k(x[None])[0], rtol=1e-12, atol=1e-14)
+        v = kb.gradient(w, cos_t, dsin_t, work, g)
+        assert v == pytest.approx(float(b.F_k(x[None])[0] @ w), rel=1e-12)
+        assert kb.value(w, cos_t, dsin_t, work) == pytest.approx(v, rel=1e-12)
+        assert np.allclose(g, np.einsum("kd,k->d", b.grad_F_k(x[None])[0], w), rtol=1e-10)
+        kb.gradient_and_hessian(w, cos_t, dsin_t, d2_t, work, g2, H)
+        assert np.allclose(g2, g, rtol=1e-12)
+        e = 1e-5
+        fd = np.array([[(b.F_k((x + e * np.eye(n)[i] + e * np.eye(n)[j])[None])[0]
+                         - b.F_k((x + e * np.eye(n)[i] - e * np.eye(n)[j])[None])[0]
+                         - b.F_k((x - e * np.eye(n)[i] + e * np.eye(n)[j])[None])[0]
+                         + b.F_k((x - e * np.eye(n)[i] - e * np.eye(n)[j])[None])[0]) @ w / (4 * e * e)
+                        for j in range(n)] for i in range(n)])
+        assert np.allclose(H, fd, rtol=1e-4, atol=1e-4 * np.abs(fd).max())

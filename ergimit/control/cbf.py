@@ -26,6 +26,7 @@ from numba import njit
 
 from ..errors import InputError
 from ..systems import stopping_point
+from . import basis
 
 PASSES = 4        # projection passes, each over every set, inside the command limits
 ROW = 13         # [kind, pi, vi, ui, pj, vj, uj, cx, cy, rx, ry, alpha, amax]
@@ -114,61 +115,8 @@ def project_keep_outs(x, u, rows, dt, lo, hi):
 @njit(cache=True, fastmath=True)
 def _learned_value(x, spec, coef, cos_t, dsin_t, z, dz, work, grad):
     """Value of vol * sum_k coef_k F_k at the features of x, and its gradient in each feature (grad)."""
-    feat_idx, lo, L, periodic, inv_hd = spec[0], spec[1], spec[2], spec[3], spec[4]
-    n = feat_idx.shape[0]
-    from_spec_tables(x, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
-    val = _contract_all(coef, cos_t, dsin_t, -1, work)
-    for i in range(n):
-        grad[i] = _contract_all(coef, cos_t, dsin_t, i, work)
-    return val
-
-
-@njit(cache=True, fastmath=True)
-def from_spec_tables(x, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t):
-    """cos(k z_i)/h_{i,k} and its derivative at the features of x (as kernels._features_and_tables)."""
-    for i in range(feat_idx.shape[0]):
-        s = x[feat_idx[i]]
-        if periodic[i]:
-            s = (s - lo[i]) % L[i]
-            dz[i] = np.pi / L[i]
-        else:
-            s = s - lo[i]
-            if s < 0.0:
-                s = 0.0
-                dz[i] = 0.0
-            elif s > L[i]:
-                s = L[i]
-                dz[i] = 0.0
-            else:
-                dz[i] = np.pi / L[i]
-        z[i] = s * np.pi / L[i]
-    K1 = cos_t.shape[1]
-    for i in range(z.shape[0]):
-        c1 = np.cos(z[i])
-        s1 = np.sin(z[i])
-        c = 1.0
-        sn = 0.0
-        for k in range(K1):
-            cos_t[i, k] = c * inv_hd[i, k]
-            dsin_t[i, k] = -k * sn * inv_hd[i, k] * dz[i]
-            c, sn = c * c1 - sn * s1, sn * c1 + c * s1
-
-
-@njit(cache=True, fastmath=True)
-def _contract_all(w, cos_t, dsin_t, i, work):
-    """sum_k w_k dF_k/dx_i (or sum_k w_k F_k for i = -1)."""
-    n, K1 = cos_t.shape
-    size = w.shape[0]
-    src = w
-    for d in range(n - 1, -1, -1):
-        size //= K1
-        for r in range(size):
-            acc = 0.0
-            for k in range(K1):
-                acc += src[r * K1 + k] * (dsin_t[d, k] if d == i else cos_t[d, k])
-            work[r] = acc
-        src = work
-    return work[0]
+    basis.tables(x, spec[0], spec[1], spec[2], spec[3], spec[4], z, dz, cos_t, dsin_t)
+    return basis.gradient(coef, cos_t, dsin_t, work, grad)
 
 
 @njit(cache=True, fastmath=True)

@@ -13,101 +13,33 @@ and a backtracking forward pass with that feedback keeps the refined plan only i
 import numpy as np
 from numba import njit
 
-from .kernels import (_accumulate_F, _dfdx, _features_and_tables, _h, _rk4, _running_cost, _safe, rollout_cost,
-                      sac_plan, update_memory)
+from . import basis
+from .kernels import _dfdx, _h, _rk4, _running_cost, _safe, has_safety_sets, rollout_cost, sac_plan, update_memory
 
 
-@njit(cache=True, fastmath=True)
-def _contract_modes(w, cos_t, dsin_t, d2_t, mode, work):
-    """sum_k w_k prod_d T_d[k_d] with T_d the cosine (mode 0), first (1) or second (2) derivative table."""
-    n, K1 = cos_t.shape
-    size = w.shape[0]
-    src = w
-    for d in range(n - 1, -1, -1):
-        size //= K1
-        for r in range(size):
-            acc = 0.0
-            for k in range(K1):
-                if mode[d] == 0:
-                    t = cos_t[d, k]
-                elif mode[d] == 1:
-                    t = dsin_t[d, k]
-                else:
-                    t = d2_t[d, k]
-                acc += src[r * K1 + k] * t
-            work[r] = acc
-        src = work
-    return work[0]
-
-
-@njit(cache=True, fastmath=True)
-def _ergodic_grad_hess(x, spec, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, mode, work, H):
+@njit(cache=True, fastmath=True, inline="always")
+def _ergodic_grad_hess(x, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, work, g, H,
+                       V):
     """Add dt * sum_k w_k grad F_k(x) to lx and the positive semidefinite part of dt * sum_k w_k Hess F_k to lxx."""
-    feat_idx = spec[0]
-    n, K1 = cos_t.shape
-    _features_and_tables(x, spec, z, dz, cos_t, dsin_t)
+    n = feat_idx.shape[0]
+    basis.tables(x, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
+    basis.second_derivative_table(cos_t, dz, d2_t)
+    basis.gradient_and_hessian(w, cos_t, dsin_t, d2_t, work, g, H)
     for i in range(n):
-        for k in range(K1):
-            d2_t[i, k] = -k * k * cos_t[i, k] * dz[i] * dz[i]
-    if n == 2:
-        # one pass over w: contract the last dimension with its three tables, then the first
-        g0 = 0.0
-        g1 = 0.0
-        h00 = 0.0
-        h01 = 0.0
-        h11 = 0.0
-        for a in range(K1):
-            s0 = 0.0
-            s1 = 0.0
-            s2 = 0.0
-            for k in range(K1):
-                wv = w[a * K1 + k]
-                s0 += wv * cos_t[1, k]
-                s1 += wv * dsin_t[1, k]
-                s2 += wv * d2_t[1, k]
-            g0 += dsin_t[0, a] * s0
-            g1 += cos_t[0, a] * s1
-            h00 += d2_t[0, a] * s0
-            h01 += dsin_t[0, a] * s1
-            h11 += cos_t[0, a] * s2
-        lx[feat_idx[0]] += dt * g0
-        lx[feat_idx[1]] += dt * g1
-        H[0, 0] = dt * h00
-        H[0, 1] = dt * h01
-        H[1, 0] = dt * h01
-        H[1, 1] = dt * h11
-    else:
-        _grad_hess_general(w, dt, feat_idx, cos_t, dsin_t, d2_t, mode, work, lx, H)
-    _add_psd_part(H, feat_idx, lxx)
+        lx[feat_idx[i]] += dt * g[i]
+        for j in range(n):
+            H[i, j] *= dt
+    _add_psd_part(H, feat_idx, lxx, V)
 
 
-@njit(cache=True, fastmath=True)
-def _grad_hess_general(w, dt, feat_idx, cos_t, dsin_t, d2_t, mode, work, lx, H):
-    """Gradient and Hessian of dt sum_k w_k F_k by one contraction per entry (any feature dimension)."""
-    n = cos_t.shape[0]
-    for i in range(n):
-        for d in range(n):
-            mode[d] = 0
-        mode[i] = 1
-        lx[feat_idx[i]] += dt * _contract_modes(w, cos_t, dsin_t, d2_t, mode, work)
-        for j in range(i, n):
-            for d in range(n):
-                mode[d] = 0
-            if i == j:
-                mode[i] = 2
-            else:
-                mode[i] = 1
-                mode[j] = 1
-            H[i, j] = dt * _contract_modes(w, cos_t, dsin_t, d2_t, mode, work)
-            H[j, i] = H[i, j]
-
-
-@njit(cache=True, fastmath=True)
-def _add_psd_part(H, feat_idx, lxx):
-    """lxx[features] += the positive semidefinite part of the symmetric H (H is overwritten)."""
+@njit(cache=True, fastmath=True, inline="always")
+def _add_psd_part(H, feat_idx, lxx, V):
+    """lxx[features] += the positive semidefinite part of the symmetric H (H and the scratch V are overwritten)."""
     n = H.shape[0]
     # positive semidefinite part: eigen-decompose (Jacobi sweeps; n is the small feature dimension)
-    V = np.eye(n)
+    for i in range(n):
+        for j in range(n):
+            V[i, j] = 1.0 if i == j else 0.0
     for _ in range(8):
         off = 0.0
         for p_ in range(n):
@@ -146,7 +78,7 @@ def _add_psd_part(H, feat_idx, lxx):
             lxx[feat_idx[i], feat_idx[j]] += acc
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, fastmath=True, inline="always")
 def _discrete_jacobians(sys_id, x, u, p, dt, A, B, fx, hm):
     """x_{j+1} ~ A dx + B du for one step dt: second-order expansion I + dt fx + dt^2 fx^2 / 2, (dt + dt^2 fx / 2) h."""
     ns = x.shape[0]
@@ -166,11 +98,11 @@ def _discrete_jacobians(sys_id, x, u, p, dt, A, B, fx, hm):
             B[i, j] = dt * hm[i, j] + 0.5 * dt * dt * acc
 
 
-@njit(cache=True, fastmath=True)
-def _solve_spd(M, b, out):
-    """out = M^-1 b for a small symmetric positive definite M (Cholesky); b may have several columns."""
+@njit(cache=True, fastmath=True, inline="always")
+def _solve_spd(M, b, out, Lc, y):
+    """out = M^-1 b for a small symmetric positive definite M (Cholesky into the scratch Lc; y: scratch of
+    length m); b may have several columns."""
     m = M.shape[0]
-    Lc = np.zeros((m, m))
     for i in range(m):
         for j in range(i + 1):
             acc = M[i, j]
@@ -181,7 +113,6 @@ def _solve_spd(M, b, out):
             else:
                 Lc[i, j] = acc / Lc[j, j]
     for c in range(b.shape[1]):
-        y = np.empty(m)
         for i in range(m):
             acc = b[i, c]
             for r in range(i):
@@ -199,8 +130,10 @@ def _forward(sys_id, p, x0, U, X, kff, Kfb, alpha, dt, lim, spec, c_past, t_past
     """Roll out u_j = U_j + alpha k_j + K_j (x_j - X_j) (limited) from x0; return J as rollout_cost does."""
     N, m = U.shape
     ns = x0.shape[0]
-    n, K1 = spec[4].shape
-    M = spec[5].shape[0]
+    feat_idx, lo, L, periodic, inv_hd, Lam, phi, eta = spec[0], spec[1], spec[2], spec[3], spec[4], spec[5], spec[6], spec[7]
+    has_sets = has_safety_sets(spec)
+    n, K1 = inv_hd.shape
+    M = Lam.shape[0]
     cos_t = np.empty((n, K1))
     dsin_t = np.empty((n, K1))
     work = np.empty(M)
@@ -215,8 +148,7 @@ def _forward(sys_id, p, x0, U, X, kff, Kfb, alpha, dt, lim, spec, c_past, t_past
     uc = np.empty(m)
     ck = np.zeros(M)
     bar_idx, bar_lo, bar_hi, bar_w = barrier
-    wd = 2.0 * q * spec[7] / (t_past + N * dt)
-    phi = spec[6]
+    wd = 2.0 * q * eta / (t_past + N * dt)
     Jr = 0.0
     Xn[0, :] = x0
     for j in range(N):
@@ -225,19 +157,18 @@ def _forward(sys_id, p, x0, U, X, kff, Kfb, alpha, dt, lim, spec, c_past, t_past
             for r in range(ns):
                 acc += Kfb[j, i, r] * (Xn[j, r] - X[j, r])
             uc[i] = acc
-        _safe(Xn[j], uc, lim, spec, dt, ua)
+        _safe(Xn[j], uc, lim, spec, has_sets, dt, ua)
         Un[j, :] = ua
         Jr += dt * _running_cost(Xn[j], ua, R, bar_idx, bar_lo, bar_hi, bar_w)
         _rk4(sys_id, Xn[j], ua, p, dt, Xn[j + 1], k1, k2, k3, k4, tmp)
-        _features_and_tables(Xn[j + 1], spec, z, dz, cos_t, dsin_t)
-        _accumulate_F(cos_t, dt, work, ck)
+        basis.tables(Xn[j + 1], feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
+        basis.accumulate_F(cos_t, dt, work, ck)
         if wd != 0.0:  # the running density term, as rollout_cost adds it
             dens = 0.0
             for r in range(M):
                 dens += phi[r] * work[r]
             if dens < 0.0:
                 Jr -= wd * dens
-    Lam = spec[5]
     total = t_past + N * dt
     eps = 0.0
     for r in range(M):
@@ -247,9 +178,12 @@ def _forward(sys_id, p, x0, U, X, kff, Kfb, alpha, dt, lim, spec, c_past, t_past
 
 
 @njit(cache=True, fastmath=True)
-def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, mu, alphas):
+def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, mu, alphas, X, Uact, ckp, Jp,
+                J0, have_rollout):
     """One ergodic iLQR step on the plan U (in place; U becomes the limited, refined commands).
 
+    X, Uact, ckp, Jp: buffers shaped as rollout_cost's; with have_rollout they already hold the rollout of
+    U from x0 and J0 its cost (as sac_plan leaves them), else the plan is rolled out first.
     Returns (J before, J after, accepted).
     """
     N, m = U.shape
@@ -259,12 +193,11 @@ def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, 
     Lam = spec[5]
     phi = spec[6]
     M = Lam.shape[0]
-    X = np.empty((N + 1, ns))
-    Uact = np.empty((N, m))
-    ckp = np.zeros((N + 1, M))
-    Jp = np.zeros(N + 1)
-    X[0, :] = x0
-    J0 = rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, 0, X, Uact, ckp, Jp)
+    if not have_rollout:
+        X[0, :] = x0
+        ckp[0, :] = 0.0
+        Jp[0] = 0.0
+        J0 = rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, 0, X, Uact, ckp, Jp)
     total = t_past + N * dt
     w = np.empty(M)
     for r in range(M):
@@ -273,14 +206,18 @@ def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, 
     cos_t = np.empty((n, K1))
     dsin_t = np.empty((n, K1))
     d2_t = np.empty((n, K1))
-    mode = np.zeros(n, np.int64)
     work = np.empty(M)
     z = np.empty(n)
     dz = np.empty(n)
+    g = np.empty(n)
     H = np.empty((n, n))
+    V = np.empty((n, n))
+    Lc = np.zeros((m, m))
+    ysc = np.empty(m)
+    lo, L, periodic, inv_hd = spec[1], spec[2], spec[3], spec[4]
     Vx = np.zeros(ns)
     Vxx = np.zeros((ns, ns))
-    _ergodic_grad_hess(X[N], spec, w, dt, Vx, Vxx, z, dz, cos_t, dsin_t, d2_t, mode, work, H)
+    _ergodic_grad_hess(X[N], feat_idx, lo, L, periodic, inv_hd, w, dt, Vx, Vxx, z, dz, cos_t, dsin_t, d2_t, work, g, H, V)
     A = np.empty((ns, ns))
     B = np.empty((ns, m))
     fx = np.empty((ns, ns))
@@ -305,7 +242,7 @@ def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, 
             for r in range(ns):
                 lxx[i, r] = 0.0
         if j > 0:
-            _ergodic_grad_hess(x, spec, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, mode, work, H)
+            _ergodic_grad_hess(x, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, work, g, H, V)
         for b in range(bar_idx.shape[0]):
             s = x[bar_idx[b]]
             ib = bar_idx[b]
@@ -352,8 +289,8 @@ def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, 
                 for r in range(ns):
                     acc += B[r, i] * VA[r, c]
                 Qux[i, c] = acc
-        _solve_spd(Quu, Qu, kj)
-        _solve_spd(Quu, Qux, Kj)
+        _solve_spd(Quu, Qu, kj, Lc, ysc)
+        _solve_spd(Quu, Qux, Kj, Lc, ysc)
         for i in range(m):
             kff[j, i] = -kj[i, 0]
             for c in range(ns):
@@ -408,6 +345,10 @@ def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, U0, lim, spec, q, R, b
     k4 = np.empty(ns)
     tmp = np.empty(ns)
     ua = np.empty(m)
+    Xh = np.empty((N + 1, ns))
+    Uh = np.empty((N, m))
+    ckh = np.empty((N + 1, M))
+    Jh = np.empty(N + 1)
     n_sac = 0
     n_ilqr = 0
     T = N * dt
@@ -416,15 +357,18 @@ def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, U0, lim, spec, q, R, b
         x = X_out[step * substeps]
         tp = t_past if memory else 0.0
         scale = (tp + T) / T if q_per_horizon else 1.0
-        if sac_every > 0 and step % sac_every == 0:
-            _, _, ok = sac_plan(sys_id, p, x, U, dt, lim, spec, c_past, tp, q * scale, R, barrier, gamma, beta,
-                                lam0, omega, max_backtracks)
+        have = sac_every > 0 and step % sac_every == 0
+        J = 0.0
+        if have:
+            _, J, ok = sac_plan(sys_id, p, x, U, dt, lim, spec, c_past, tp, q * scale, R, barrier, gamma, beta,
+                                lam0, omega, max_backtracks, Xh, Uh, ckh, Jh)
             if ok:
                 n_sac += 1
-        _, _, ok = ilqr_refine(sys_id, p, x, U, dt, lim, spec, c_past, tp, q * scale, R, barrier, mu, alphas)
+        _, _, ok = ilqr_refine(sys_id, p, x, U, dt, lim, spec, c_past, tp, q * scale, R, barrier, mu, alphas, Xh, Uh,
+                               ckh, Jh, J, have)
         if ok:
             n_ilqr += 1
-        _safe(x, U[0], lim, spec, dt, ua)
+        _safe(x, U[0], lim, spec, has_safety_sets(spec), dt, ua)
         h = dt / substeps
         for sub in range(substeps):
             row = step * substeps + sub

@@ -8,14 +8,14 @@ kernel serves them all.
 import numpy as np
 from numba import njit
 
-from . import cbf
+from . import basis, cbf
 from ..systems import (braking_bound, cartpole_dfdx, cartpole_f, cartpole_h, double_integrator_dfdx,
                        double_integrator_f, double_integrator_h)
 
 SYSTEM_IDS = {"cartpole": 0, "double_integrator": 1}
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, fastmath=True, inline="always")
 def _f(sys_id, x, u, p, out):
     if sys_id == 0:
         cartpole_f(x, u, p, out)
@@ -23,7 +23,7 @@ def _f(sys_id, x, u, p, out):
         double_integrator_f(x, u, p, out)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, fastmath=True, inline="always")
 def _dfdx(sys_id, x, u, p, out):
     if sys_id == 0:
         cartpole_dfdx(x, u, p, out)
@@ -31,7 +31,7 @@ def _dfdx(sys_id, x, u, p, out):
         double_integrator_dfdx(x, u, p, out)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, fastmath=True, inline="always")
 def _h(sys_id, x, p, out):
     if sys_id == 0:
         cartpole_h(x, p, out)
@@ -39,7 +39,7 @@ def _h(sys_id, x, p, out):
         double_integrator_h(x, p, out)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, fastmath=True, inline="always")
 def _rk4(sys_id, x, u, p, dt, out, k1, k2, k3, k4, tmp):
     n = x.shape[0]
     _f(sys_id, x, u, p, k1)
@@ -57,89 +57,11 @@ def _rk4(sys_id, x, u, p, dt, out, k1, k2, k3, k4, tmp):
 
 
 # ---------------------------------------------------------------------------------------------
-# Spectral pieces: z_i = pi (s_i - lo_i) / L_i, cos(k z) and sin(k z) by the angle-sum recurrence.
-# ---------------------------------------------------------------------------------------------
-
-
-@njit(cache=True, fastmath=True)
-def _feature_z(x, feat_idx, lo, L, periodic, z, dzdx):
-    """Scaled features z in [0, pi] of state x, and dz/dx_feature (0 where a feature is clipped)."""
-    for i in range(feat_idx.shape[0]):
-        s = x[feat_idx[i]]
-        if periodic[i]:
-            s = (s - lo[i]) % L[i]
-            dzdx[i] = np.pi / L[i]
-        else:
-            s = s - lo[i]
-            if s < 0.0:
-                s = 0.0
-                dzdx[i] = 0.0
-            elif s > L[i]:
-                s = L[i]
-                dzdx[i] = 0.0
-            else:
-                dzdx[i] = np.pi / L[i]
-        z[i] = s * np.pi / L[i]
-
-
-@njit(cache=True, fastmath=True)
-def _trig_table(z, dzdx, inv_hd, cos_t, dsin_t):
-    """cos(k z_i)/h_{i,k} and its derivative in x_i, k = 0..K, by the angle-sum recurrence.
-
-    h_k factorises over dimensions (h_{i,0} = sqrt(L_i), h_{i,k>0} = sqrt(L_i/2)), so F_k is the
-    tensor product of these per-dimension tables.
-    """
-    K1 = cos_t.shape[1]
-    for i in range(z.shape[0]):
-        c1 = np.cos(z[i])
-        s1 = np.sin(z[i])
-        c = 1.0
-        sn = 0.0
-        for k in range(K1):
-            cos_t[i, k] = c * inv_hd[i, k]
-            dsin_t[i, k] = -k * sn * inv_hd[i, k] * dzdx[i]
-            c, sn = c * c1 - sn * s1, sn * c1 + c * s1
-
-
-@njit(cache=True, fastmath=True)
-def _accumulate_F(cos_t, weight, work, acc):
-    """acc_k += weight * F_k(x): expand the tensor product of the tables (last dimension fastest)."""
-    n, K1 = cos_t.shape
-    work[0] = weight
-    size = 1
-    for d in range(n):
-        for idx in range(size - 1, -1, -1):
-            base = work[idx]
-            for k in range(K1 - 1, -1, -1):
-                work[idx * K1 + k] = base * cos_t[d, k]
-        size *= K1
-    for m in range(size):
-        acc[m] += work[m]
-
-
-@njit(cache=True, fastmath=True)
-def _contract(w, cos_t, dsin_t, i, work):
-    """sum_k w_k dF_k/dx_i: contract w with the derivative table in dimension i, cosines elsewhere."""
-    n, K1 = cos_t.shape
-    size = w.shape[0]
-    src = w
-    for d in range(n - 1, -1, -1):
-        size //= K1
-        for r in range(size):
-            acc = 0.0
-            for k in range(K1):
-                acc += src[r * K1 + k] * (dsin_t[d, k] if d == i else cos_t[d, k])
-            work[r] = acc
-        src = work
-    return work[0]
-
-
-# ---------------------------------------------------------------------------------------------
 # Command limits: acceleration, speed after one step, and braking room on a finite track/box.
 # ---------------------------------------------------------------------------------------------
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, fastmath=True, inline="always")
 def _limit(x, u, lim, dt, out):
     """Clip the command u into the limits at state x; lim rows: [pos_idx, vel_idx, lo, hi, vmax, amax, alpha].
 
@@ -174,12 +96,12 @@ def _limit(x, u, lim, dt, out):
         out[i] = v
 
 
-@njit(cache=True, fastmath=True)
-def _safe(x, u, lim, spec, dt, out):
-    """The command that is applied: u within the limits, then projected onto the barrier conditions of
-    the declared and learned safety sets (spec[8:11], see ergimit.control.cbf), then limited again."""
+@njit(cache=True, fastmath=True, inline="always")
+def _safe(x, u, lim, spec, has_sets, dt, out):
+    """The command that is applied: u within the limits, then (has_sets: the spec declares keep-outs or
+    learned avoid sets, spec[8:11], see ergimit.control.cbf) projected onto their barrier conditions."""
     _limit(x, u, lim, dt, out)
-    if spec[8].shape[0] == 0 and spec[9].shape[0] == 0:
+    if not has_sets:
         return
     m = u.shape[0]
     lo = np.empty(m)
@@ -192,12 +114,18 @@ def _safe(x, u, lim, spec, dt, out):
             cbf.project_learned(x, out, spec, dt, lo, hi)
 
 
+@njit(cache=True)
+def has_safety_sets(spec):
+    """Whether the spec declares keep-outs or learned avoid sets (then every command is projected)."""
+    return spec[8].shape[0] > 0 or spec[9].shape[0] > 0
+
+
 # ---------------------------------------------------------------------------------------------
 # Rollout cost and adjoint over the horizon.
 # ---------------------------------------------------------------------------------------------
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True, fastmath=True, inline="always")
 def _running_cost(x, u, R, bar_idx, bar_lo, bar_hi, bar_w):
     c = 0.0
     for i in range(u.shape[0]):
@@ -212,13 +140,6 @@ def _running_cost(x, u, R, bar_idx, bar_lo, bar_hi, bar_w):
 
 
 @njit(cache=True, fastmath=True)
-def _features_and_tables(x, spec, z, dz, cos_t, dsin_t):
-    feat_idx, lo, L, periodic, inv_hd = spec[0], spec[1], spec[2], spec[3], spec[4]
-    _feature_z(x, feat_idx, lo, L, periodic, z, dz)
-    _trig_table(z, dz, inv_hd, cos_t, dsin_t)
-
-
-@njit(cache=True, fastmath=True)
 def rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, start, X, Uact,
                  ck_prefix, J_prefix):
     """Simulate the horizon from X[start] under the (limited) plan U; return J = q eps + int (u'Ru/2 + barrier).
@@ -228,8 +149,10 @@ def rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, sta
     """
     N, m = U.shape
     ns = X.shape[1]
-    n, K1 = spec[4].shape
-    M = spec[5].shape[0]
+    feat_idx, lo, L, periodic, inv_hd, Lam, phi, eta = spec[0], spec[1], spec[2], spec[3], spec[4], spec[5], spec[6], spec[7]
+    has_sets = has_safety_sets(spec)
+    n, K1 = inv_hd.shape
+    M = Lam.shape[0]
     cos_t = np.empty((n, K1))
     dsin_t = np.empty((n, K1))
     work = np.empty(M)
@@ -242,23 +165,22 @@ def rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, sta
     tmp = np.empty(ns)
     ua = np.empty(m)
     bar_idx, bar_lo, bar_hi, bar_w = barrier
-    wd = 2.0 * q * spec[7] / (t_past + N * dt)  # running density term, see adjoint
-    phi = spec[6]
+    wd = 2.0 * q * eta / (t_past + N * dt)  # running density term, see adjoint
     for j in range(start, N):
-        _safe(X[j], U[j], lim, spec, dt, ua)
+        _safe(X[j], U[j], lim, spec, has_sets, dt, ua)
         Uact[j, :] = ua
         J_prefix[j + 1] = J_prefix[j] + dt * _running_cost(X[j], ua, R, bar_idx, bar_lo, bar_hi, bar_w)
         _rk4(sys_id, X[j], ua, p, dt, X[j + 1], k1, k2, k3, k4, tmp)
-        _features_and_tables(X[j + 1], spec, z, dz, cos_t, dsin_t)
-        ck_prefix[j + 1, :] = ck_prefix[j, :]
-        _accumulate_F(cos_t, dt, work, ck_prefix[j + 1])
+        basis.tables(X[j + 1], feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
+        for r in range(M):
+            ck_prefix[j + 1, r] = ck_prefix[j, r]
+        basis.accumulate_F(cos_t, dt, work, ck_prefix[j + 1])
         if wd != 0.0:
             dens = 0.0
             for r in range(M):
                 dens += phi[r] * work[r]
             if dens < 0.0:
                 J_prefix[j + 1] -= wd * dens
-    Lam = spec[5]
     total = t_past + N * dt
     eps = 0.0
     for r in range(M):
@@ -277,17 +199,14 @@ def adjoint(sys_id, p, X, Uact, dt, spec, ck, t_past, q, barrier, rho):
     """
     N = Uact.shape[0]
     ns = X.shape[1]
-    feat_idx = spec[0]
-    n, K1 = spec[4].shape
-    Lam = spec[5]
-    phi = spec[6]
+    feat_idx, lo, L, periodic, inv_hd, Lam, phi, eta = spec[0], spec[1], spec[2], spec[3], spec[4], spec[5], spec[6], spec[7]
+    n, K1 = inv_hd.shape
     M = Lam.shape[0]
     bar_idx, bar_lo, bar_hi, bar_w = barrier
     w = np.empty(M)
     coef = 2.0 * q / (t_past + N * dt)
     for r in range(M):
         w[r] = coef * Lam[r] * (ck[r] - phi[r])
-    eta = spec[7]
     wneg = np.empty(M)
     for r in range(M):
         wneg[r] = w[r] - coef * eta * phi[r]
@@ -296,6 +215,7 @@ def adjoint(sys_id, p, X, Uact, dt, spec, ck, t_past, q, barrier, rho):
     work = np.empty(M)
     z = np.empty(n)
     dz = np.empty(n)
+    g = np.empty(n)
     lx = np.empty(ns)
     A = np.empty((ns, ns))
     rho[N, :] = 0.0
@@ -303,12 +223,13 @@ def adjoint(sys_id, p, X, Uact, dt, spec, ck, t_past, q, barrier, rho):
         x = X[j]
         for i in range(ns):
             lx[i] = 0.0
-        _features_and_tables(x, spec, z, dz, cos_t, dsin_t)
+        basis.tables(x, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
         wx = w
-        if eta != 0.0 and _contract(phi, cos_t, dsin_t, -1, work) < 0.0:
+        if eta != 0.0 and basis.value(phi, cos_t, dsin_t, work) < 0.0:
             wx = wneg
+        basis.gradient(wx, cos_t, dsin_t, work, g)
         for i in range(n):
-            lx[feat_idx[i]] += _contract(wx, cos_t, dsin_t, i, work)
+            lx[feat_idx[i]] += g[i]
         for b in range(bar_idx.shape[0]):
             s = x[bar_idx[b]]
             if s > bar_hi[b]:
@@ -326,33 +247,37 @@ def adjoint(sys_id, p, X, Uact, dt, spec, ck, t_past, q, barrier, rho):
 @njit(cache=True, fastmath=True)
 def update_memory(x, spec, c_past, t_past, dt):
     """c_past <- (c_past t + F_k(x) dt) / (t + dt): the trajectory so far, one more sample."""
-    n, K1 = spec[4].shape
+    inv_hd = spec[4]
+    n, K1 = inv_hd.shape
     M = c_past.shape[0]
     cos_t = np.empty((n, K1))
     dsin_t = np.empty((n, K1))
     work = np.empty(M)
     z = np.empty(n)
     dz = np.empty(n)
-    _features_and_tables(x, spec, z, dz, cos_t, dsin_t)
+    basis.tables(x, spec[0], spec[1], spec[2], spec[3], inv_hd, z, dz, cos_t, dsin_t)
     for r in range(M):
         c_past[r] *= t_past
-    _accumulate_F(cos_t, dt, work, c_past)
+    basis.accumulate_F(cos_t, dt, work, c_past)
     for r in range(M):
         c_past[r] /= t_past + dt
 
 
 @njit(cache=True, fastmath=True)
 def sac_plan(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, gamma, beta, lam0, omega,
-             max_backtracks):
-    """One SAC cycle: improve the nominal plan U in place by at most one action; returns (J1, J, accepted)."""
+             max_backtracks, X, Uact, ckp, Jp):
+    """One SAC cycle: improve the nominal plan U in place by at most one action; returns (J1, J, accepted).
+
+    X, Uact, ckp, Jp (shaped as rollout_cost's) are left holding the rollout of the returned plan, whose
+    cost is J, so that a refinement step after it need not roll the plan out again.
+    """
     N, m = U.shape
     ns = x0.shape[0]
     M = spec[5].shape[0]
-    X = np.empty((N + 1, ns))
-    Uact = np.empty((N, m))
-    ckp = np.zeros((N + 1, M))
-    Jp = np.zeros(N + 1)
+    has_sets = has_safety_sets(spec)
     X[0, :] = x0
+    ckp[0, :] = 0.0
+    Jp[0] = 0.0
     J1 = rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, 0, X, Uact, ckp, Jp)
     ck = np.empty(M)
     total = t_past + N * dt
@@ -382,7 +307,7 @@ def sac_plan(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, gam
         s = bu1 + alpha_d
         for i in range(m):
             u2[i] = (b[i] / R[i]) * s / (1.0 + bRb)
-        _safe(X[j], u2, lim, spec, dt, u2)
+        _safe(X[j], u2, lim, spec, has_sets, dt, u2)
         dJ = 0.0
         norm = 0.0
         for i in range(m):
@@ -398,23 +323,38 @@ def sac_plan(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, gam
     if best_j < 0:
         return J1, J1, False
     trial = np.empty((N, m))
-    Xt = X.copy()
-    Ut = Uact.copy()
-    ckt = ckp.copy()
-    Jt = Jp.copy()
+    Xt = np.empty_like(X)
+    Ut = np.empty_like(Uact)
+    ckt = np.empty_like(ckp)
+    Jt = np.empty_like(Jp)
     lam = lam0
+    prev_a = -1
+    prev_e = -1
     for _ in range(max_backtracks):
         half = int(0.5 * lam / dt + 0.5)
         a = max(0, best_j - half)
         e = min(N, best_j + half + 1)
+        lam *= omega
+        if a == prev_a and e == prev_e:
+            continue  # the same window as the trial just rejected: the same rollout, the same cost
+        prev_a = a
+        prev_e = e
         trial[:, :] = U
         for j in range(a, e):
             trial[j, :] = best_u
+        # the trial re-simulates from row a: rows up to a are the nominal rollout's
+        Xt[: a + 1] = X[: a + 1]
+        Ut[:a] = Uact[:a]
+        ckt[: a + 1] = ckp[: a + 1]
+        Jt[: a + 1] = Jp[: a + 1]
         J = rollout_cost(sys_id, p, trial, dt, lim, spec, c_past, t_past, q, R, barrier, a, Xt, Ut, ckt, Jt)
         if J < J1:
             U[:, :] = trial
+            X[:, :] = Xt
+            Uact[:, :] = Ut
+            ckp[:, :] = ckt
+            Jp[:] = Jt
             return J1, J, True
-        lam *= omega
     return J1, J1, False
 
 
@@ -440,6 +380,10 @@ def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, replan_every, U0, lim,
     k4 = np.empty(ns)
     tmp = np.empty(ns)
     ua = np.empty(m)
+    Xh = np.empty((N + 1, ns))
+    Uh = np.empty((N, m))
+    ckh = np.empty((N + 1, M))
+    Jh = np.empty(N + 1)
     accepted = 0
     T = N * dt
     X_out[0, :] = x0
@@ -451,10 +395,10 @@ def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, replan_every, U0, lim,
             # authority does not fade as the memory grows (the adjoint's factor becomes 2q/T).
             scale = (tp + T) / T if q_per_horizon else 1.0
             J1, J, ok = sac_plan(sys_id, p, x, U, dt, lim, spec, c_past, tp, q * scale, R, barrier, gamma, beta,
-                                 lam0, omega, max_backtracks)
+                                 lam0, omega, max_backtracks, Xh, Uh, ckh, Jh)
             if ok:
                 accepted += 1
-        _safe(x, U[0], lim, spec, dt, ua)
+        _safe(x, U[0], lim, spec, has_safety_sets(spec), dt, ua)
         h = dt / substeps
         for sub in range(substeps):
             row = step * substeps + sub
