@@ -24,13 +24,13 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     from ..evaluation import stays
     from ..reports.html import banner, subject_page
-    from ..study.format import read_study
+    from ..study.format import read_study_file
     from ..study.results import load_reconstructions, read_metrics
     from ..study.select import demo_paths, read_selection, study_success
     from ..trajectories import atomic_write_text, read_trajectory
     from .report_index import participants
 
-    study = read_study(args.study)
+    study = read_study_file(args.study)
     success = study_success(study)
     selection = read_selection(args.selection)
     demo_stays = {p.stem: stays(read_trajectory(p), *success, gap=args.gap)
@@ -41,7 +41,7 @@ def run(args) -> int:
     i = order.index(selection.subject) if selection.subject in order else -1
     neighbours = (order[i - 1] if i > 0 else None, order[i + 1] if 0 <= i < len(order) - 1 else None)
     kind, calibration = participants(args.calibration)
-    header = banner(read_study(args.main_study).name if args.main_study else study.name, kind, calibration)
+    header = banner(read_study_file(args.main_study).name if args.main_study else study.name, kind, calibration)
     page = subject_page(selection, read_metrics(args.metrics), args.figures, demo_stays, run_stays, neighbours,
                         args.gap, header)
     atomic_write_text(args.out, page)

@@ -21,12 +21,12 @@ def run(args) -> int:
     from ..definitions import cartpole_features
     from ..figures.cartpole import definitions_figure, demos_figure
     from ..figures.style import savefig
-    from ..study.format import read_study
+    from ..study.format import read_study_file
     from ..study.results import subject_panels
     from ..study.select import demo_paths, read_selection, study_success
     from ..trajectories import read_trajectory
 
-    success = study_success(read_study(args.study))
+    success = study_success(read_study_file(args.study))
     subject = read_selection(args.selection).subject
     demos = [(role, p.stem, read_trajectory(p)) for role in ("positive", "negative")
              for p in demo_paths(args.selection, role)]

@@ -19,15 +19,18 @@ import re
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Iterator
+from typing import TYPE_CHECKING, Iterator
 
 import numpy as np
-import pandas as pd
 import yaml
 
 from ..errors import InputError
-from ..systems import CartPole, plant_from_dict
 from ..trajectories import Trajectory, atomic_write_bytes, atomic_write_text, format_rows
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from ..systems import CartPole
 
 TRIAL_COLUMNS = ("subject", "set", "attempt", "t", "theta", "theta_dot", "x", "x_dot", "u")
 OPTIONAL_TRIAL_COLUMNS = ("label",)
@@ -57,6 +60,11 @@ def write_study_yaml(folder: str | Path, name: str, plant: dict, protocol: dict)
     atomic_write_text(Path(folder) / "study.yaml", text)
 
 
+def subject_ids(n: int) -> list[str]:
+    """The participants of a simulated study: S01..SN."""
+    return [f"S{i:02d}" for i in range(1, n + 1)]
+
+
 def format_trial_rows(subject: str, set_: int, attempt: int, t, states, u, label: str | None = None,
                       header: bool = False) -> str:
     """CSV text of one attempt in the long trials format (fixed float format: same numbers, same bytes)."""
@@ -74,6 +82,8 @@ def write_trials(path: str | Path, frame: pd.DataFrame) -> None:
 
     Floats are written by `format_trial_rows`, gzip without a timestamp: same rows, same bytes.
     """
+    import pandas as pd
+
     path = Path(path)
     kind = trial_kind(path)
     if kind is None:
@@ -149,6 +159,8 @@ def read_table(path: str | Path, text_columns: tuple[str, ...] | None = ("subjec
     `frame.attrs["first_row"]` is the row number of the first record in messages: 2 in a CSV
     (the header is row 1, as an editor counts lines), 1 in a parquet file.
     """
+    import pandas as pd
+
     path = Path(path)
     try:
         if trial_kind(path) == ".parquet":
@@ -226,6 +238,8 @@ def _cut_short(path: Path) -> bool:
 
 def numeric_column(col: pd.Series, path: Path, name: str, first_row: int, whole: bool) -> pd.Series:
     """A column as float64 (int64 if `whole`); the first non-number is an InputError."""
+    import pandas as pd
+
     if pd.api.types.is_bool_dtype(col.dtype) or not pd.api.types.is_numeric_dtype(col.dtype):
         text = col.astype(str).where(col.notna(), "")
         values = pd.to_numeric(text, errors="coerce")
@@ -251,16 +265,12 @@ def numeric_column(col: pd.Series, path: Path, name: str, first_row: int, whole:
 
 
 @dataclass
-class Study:
-    """A study folder read for analysis: study.yaml as a dict, participants, and trials by subject.
-
-    Reading does not validate; run `validate_study` (or `python -m ergimit validate`) first.
-    """
+class StudyFile:
+    """A study folder's study.yaml as a dict (name, plant, protocol), read without its participants and
+    trials: enough for the commands that need the protocol's success set or the study's name."""
 
     folder: Path
     config: dict
-    participants: pd.DataFrame
-    trial_files: dict[str, Path]
 
     @property
     def name(self) -> str:
@@ -268,11 +278,24 @@ class Study:
 
     @property
     def plant(self) -> CartPole:
+        from ..systems import plant_from_dict
+
         return plant_from_dict(dict(self.config["plant"]), source=f"{self.folder / 'study.yaml'}: plant")
 
     @property
     def protocol(self) -> dict:
         return dict(self.config["protocol"])
+
+
+@dataclass
+class Study(StudyFile):
+    """A study folder read for analysis: study.yaml as a dict, participants, and trials by subject.
+
+    Reading does not validate; run `validate_study` (or `python -m ergimit validate`) first.
+    """
+
+    participants: pd.DataFrame
+    trial_files: dict[str, Path]
 
     @property
     def subjects(self) -> list[str]:
@@ -297,8 +320,8 @@ class Study:
                 yield subject, s, a, rows
 
 
-def read_study(folder: str | Path) -> Study:
-    """Open a study folder: study.yaml, participants.csv, and the trial file of each subject."""
+def read_study_file(folder: str | Path) -> StudyFile:
+    """Open a study folder's study.yaml only."""
     folder = Path(folder)
     path = folder / "study.yaml"
     try:
@@ -309,6 +332,13 @@ def read_study(folder: str | Path) -> Study:
         raise InputError(f"{path}: {yaml_problem(exc)}.") from None
     if not isinstance(config, dict):
         raise InputError(f"{path}: expected a mapping with name, plant and protocol.")
+    return StudyFile(folder=folder, config=config)
+
+
+def read_study(folder: str | Path) -> Study:
+    """Open a study folder: study.yaml, participants.csv, and the trial file of each subject."""
+    folder = Path(folder)
+    config = read_study_file(folder).config
     participants = read_table(folder / "participants.csv", text_columns=None)
     if "subject" not in participants.columns:
         raise InputError(f"{folder / 'participants.csv'}: missing column 'subject'.")

@@ -14,14 +14,18 @@ import io
 import re
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 import numpy as np
-import pandas as pd
 
 from ..definitions import FeatureSpace, TaskDefinition, upright
 from ..errors import InputError
 from ..evaluation import ergodic_metric_of, success_time
 from ..trajectories import Trajectory, atomic_write_text, read_trajectory
 from .select import demo_paths, read_selection
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 METRICS_COLUMNS = ("subject", "source", "item", "success_time_s", "ergodic_metric")
 DEMO_SOURCES = {"positive": "demo_pos", "negative": "demo_neg"}
@@ -73,6 +77,8 @@ def write_metrics(path: str | Path, rows: list[tuple]) -> None:
 
 def read_metrics(path: str | Path) -> pd.DataFrame:
     """metrics.csv as a frame (subject, source, item as text), checked against the contract."""
+    import pandas as pd
+
     path = Path(path)
     try:
         frame = pd.read_csv(path, dtype={"subject": str, "source": str, "item": str}, keep_default_na=False)

@@ -30,7 +30,7 @@ from ..evaluation import SUCCESS_THETA, SUCCESS_THETA_DOT, success_time
 from ..trajectories import atomic_write_text, write_trajectory
 
 if TYPE_CHECKING:   # reading a study needs pandas and the plant (numba); reading a selection does not
-    from .format import Study
+    from .format import Study, StudyFile
 
 EXPERT = "expert"  # the expert study's one subject; its definition is learned from its positives alone
 SELECTION_COLUMNS = ("subject", "role", "rank", "set", "attempt", "item", "success_time_s", "duration_s",
@@ -128,7 +128,7 @@ def _take(result: Selection, role: str, candidates: list[Attempt], count: int, h
     result.rules[role] = how
 
 
-def study_success(study: Study) -> tuple[float, float]:
+def study_success(study: StudyFile) -> tuple[float, float]:
     """(theta, theta_dot) bounds of the success set in the study's protocol (the paper's by default)."""
     success = study.protocol.get("success") or {}
     return float(success.get("theta", SUCCESS_THETA)), float(success.get("theta_dot", SUCCESS_THETA_DOT))

@@ -23,7 +23,7 @@ import pandas as pd
 
 from ..errors import InputError
 from ..systems import CartPole, load_plant
-from .format import DEFAULT_PROTOCOL, TRIAL_COLUMNS, write_participants, write_study_yaml, write_trials
+from .format import DEFAULT_PROTOCOL, TRIAL_COLUMNS, subject_ids, write_participants, write_study_yaml, write_trials
 from .operator import Operator, run_operator
 
 PARTICIPANT_DECIMALS = 4  # traits are rounded when drawn, so participants.csv describes them exactly
@@ -104,10 +104,6 @@ class Participant:
 def seeded_rng(seed: int, *key: int) -> np.random.Generator:
     """The generator of one draw, keyed by position (not by order of use)."""
     return np.random.default_rng(np.random.SeedSequence(int(seed), spawn_key=tuple(int(k) for k in key)))
-
-
-def subject_ids(n: int) -> list[str]:
-    return [f"S{i:02d}" for i in range(1, n + 1)]
 
 
 def draw_population(n_subjects: int, seed: int, population: Population = Population()) -> list[Participant]:

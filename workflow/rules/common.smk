@@ -9,9 +9,8 @@ from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 from ergimit.errors import InputError
-from ergimit.study.format import read_table
+from ergimit.study.format import read_table, subject_ids
 from ergimit.study.select import EXPERT, EXPERT_DEFINITIONS, SUBJECT_DEFINITIONS, demo_paths, read_selection
-from ergimit.study.simulate import subject_ids
 
 
 def check_config():
