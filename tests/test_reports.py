@@ -170,8 +170,8 @@ def test_a_subject_page_shows_its_shortfall(tmp_path):
     sel = Selection("S05", positives=[Attempt(3, a, 2.0 + a, 30.0) for a in (1, 2, 3)],
                     rules={"positive": "best_of_set_3"},
                     notes={"negative": "only 1 unsuccessful attempts in set 1 (3 needed): no negative demonstrations"})
-    metrics = pd.DataFrame({"subject": "S05", "source": ["demo_pos", "posonly"], "item": ["s3a1", "0"],
-                            "success_time_s": [3.0, 4.5], "ergodic_metric": [0.004, 0.003]})
+    metrics = [{"subject": "S05", "source": "demo_pos", "item": "s3a1", "success_time_s": 3.0, "ergodic_metric": 0.004},
+               {"subject": "S05", "source": "posonly", "item": "0", "success_time_s": 4.5, "ergodic_metric": 0.003}]
     runs = {"posonly": {0: {"first_entry_s": 1.25, "longest_stay_s": 4.0, "time_inside_s": 4.5}}}
     page = subject_page(sel, metrics, [png, png], run_stays=runs, neighbours=("S04", None))
     assert page == subject_page(sel, metrics, [png, png], run_stays=runs, neighbours=("S04", None))
@@ -179,6 +179,21 @@ def test_a_subject_page_shows_its_shortfall(tmp_path):
     assert "negonly skipped</b>: only 1 unsuccessful attempts in set 1" in page
     assert "<td>1.25</td><td>4</td><td>4.5</td>" in page
     assert 'href="S04.html" rel="prev"' in page and 'rel="next"' not in page
+
+
+def test_metric_rows_read_as_the_metrics_frame(tmp_path):
+    from ergimit.errors import InputError
+    from ergimit.study.results import read_metric_rows, read_metrics, write_metrics
+
+    path = tmp_path / "metrics.csv"
+    write_metrics(path, [("S01", "demo_pos", "s3a1", 2.5, 1 / 3), ("S01", "posonly", "0", 0.0, 0.1),
+                         ("S02", "posneg", "1", 7.0, 2e-5)])
+    rows, records = read_metric_rows(path), read_metrics(path).to_dict("records")
+    assert rows == records and rows[0]["ergodic_metric"] == 1 / 3
+    assert read_metric_rows(path, "S02") == [records[2]]
+    path.write_text(path.read_text().replace("posneg", "posnge"))
+    with pytest.raises(InputError, match=r"row 4, column 'source': 'posnge' is not one of"):
+        read_metric_rows(path)
 
 
 def test_numbers_in_tables():

@@ -25,7 +25,7 @@ def run(args) -> int:
     from ..evaluation import stays
     from ..reports.html import banner, subject_page
     from ..study.format import read_study_file
-    from ..study.results import load_reconstructions, read_metrics
+    from ..study.results import load_reconstructions, read_metric_rows
     from ..study.select import demo_paths, read_selection, study_success
     from ..trajectories import atomic_write_text, read_trajectory
     from .report_index import participants
@@ -42,8 +42,8 @@ def run(args) -> int:
     neighbours = (order[i - 1] if i > 0 else None, order[i + 1] if 0 <= i < len(order) - 1 else None)
     kind, calibration = participants(args.calibration)
     header = banner(read_study_file(args.main_study).name if args.main_study else study.name, kind, calibration)
-    page = subject_page(selection, read_metrics(args.metrics), args.figures, demo_stays, run_stays, neighbours,
-                        args.gap, header)
+    metrics = read_metric_rows(args.metrics, selection.subject)
+    page = subject_page(selection, metrics, args.figures, demo_stays, run_stays, neighbours, args.gap, header)
     atomic_write_text(args.out, page)
     print(f"wrote {args.out}")
     return 0

@@ -12,11 +12,14 @@ import importlib
 import os
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
-import pandas as pd
 
 from ..study.select import EXPERT, Selection
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 STYLE = """
 body { font-family: "DejaVu Sans", Arial, sans-serif; margin: 1.2em auto; max-width: 1180px; color: #222;
@@ -130,33 +133,46 @@ def _stay_cells(stays: dict | None) -> list[str]:
     return [number(stays["first_entry_s"]), number(stays["longest_stay_s"]), number(stays["time_inside_s"])]
 
 
-def subject_page(selection: Selection, metrics: pd.DataFrame, figures: list[str | Path],
+def _means(rows: list[dict]) -> dict:
+    """{outcome: its mean over the rows, NaN skipped (NaN if none)}."""
+    out = {}
+    for o in OUTCOMES:
+        v = np.array([r[o] for r in rows], dtype=float)
+        n = int(np.count_nonzero(~np.isnan(v)))
+        out[o] = float(np.where(np.isnan(v), 0.0, v).sum() / n) if n else float("nan")
+    return out
+
+
+def subject_page(selection: Selection, metrics: list[dict], figures: list[str | Path],
                  demo_stays: dict | None = None, run_stays: dict | None = None, neighbours=(None, None),
                  gap: float = 0.2, header: str = "") -> str:
     """One subject's page: notes, demonstrations, definitions and reconstructions with their numbers.
 
-    demo_stays: {item: stays()} of the demos; run_stays: {definition: {seed: stays()}}; neighbours: the
-    previous and next subjects' names (or None); header: the study's banner."""
+    metrics: rows of metrics.csv (`read_metric_rows`); demo_stays: {item: stays()} of the demos; run_stays:
+    {definition: {seed: stays()}}; neighbours: the previous and next subjects' names (or None); header: the
+    study's banner."""
     demo_stays, run_stays = demo_stays or {}, run_stays or {}
     s = selection.subject
-    m = metrics[metrics["subject"] == s]
+    m = [r for r in metrics if r["subject"] == s]
     stay_header = ["first entry (s)", f"longest stay (s, gaps < {gap:g} s merged)", "time inside (s)"]
     demo_rows = []
     for role, source in (("positive", "demo_pos"), ("negative", "demo_neg")):
         for a in selection.demos(role):
-            r = m[(m["source"] == source) & (m["item"] == a.item)]
+            r = [x for x in m if x["source"] == source and x["item"] == a.item]
             demo_rows.append([esc(role), esc(a.item), str(a.set), str(a.attempt), *_stay_cells(demo_stays.get(a.item)),
-                              number(r["ergodic_metric"].iloc[0]) if len(r) else "–"])
-    demos_mean = m[m["source"] == "demo_pos"][list(OUTCOMES)].mean()
+                              number(r[0]["ergodic_metric"]) if r else "–"])
+    demos_mean = _means([x for x in m if x["source"] == "demo_pos"])
     seed_rows, rec_rows = [], []
     for name in DEFINITION_ORDER:
-        r = m[m["source"] == name]
-        if not len(r):
+        r = [x for x in m if x["source"] == name]
+        if not r:
             continue
-        for item, metric in zip(r["item"], r["ergodic_metric"]):
+        for x in r:
+            item = x["item"]
             seed = int(item) if str(item).isdigit() else item
-            seed_rows.append([esc(name), esc(item), *_stay_cells(run_stays.get(name, {}).get(seed)), number(metric)])
-        mean = r[list(OUTCOMES)].mean()
+            seed_rows.append([esc(name), esc(item), *_stay_cells(run_stays.get(name, {}).get(seed)),
+                              number(x["ergodic_metric"])])
+        mean = _means(r)
         rec_rows.append([esc(name), str(len(r)), number(mean["success_time_s"]), number(mean["ergodic_metric"]),
                          number(mean["success_time_s"] - demos_mean["success_time_s"]),
                          number(mean["ergodic_metric"] - demos_mean["ergodic_metric"])])
@@ -220,6 +236,8 @@ STATS_TITLES = {"comparisons": ("The paired comparisons",
 def csv_table(path: str | Path, docs: dict, out_dir: str | Path | None = None) -> str:
     """A CSV of results/stats/ as HTML tables with its title, caption and column descriptions: a wide table in
     groups of columns (keys repeated), a very long one linked, so that each fits a laptop screen."""
+    import pandas as pd
+
     path = Path(path)
     frame = pd.read_csv(path, keep_default_na=False, na_values=[""])
     title, caption, columns = docs.get(path.stem) or (STATS_TITLES.get(path.stem, (path.stem, ""))[0],

@@ -96,6 +96,37 @@ def read_metrics(path: str | Path) -> pd.DataFrame:
     return frame
 
 
+def read_metric_rows(path: str | Path, subject: str | None = None) -> list[dict]:
+    """The rows of metrics.csv (of one subject, or all) as {column: value}, outcomes as floats, checked as
+    `read_metrics` checks them: for a page of a few rows, without pandas."""
+    path = Path(path)
+    try:
+        with path.open(newline="") as fh:
+            lines = list(csv.reader(fh))
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
+        raise InputError(f"{path}: cannot read the metrics table ({exc}).") from None
+    if not lines or lines[0] != list(METRICS_COLUMNS):
+        raise InputError(f"{path}: the header must be {','.join(METRICS_COLUMNS)}.")
+    rows = []
+    for line, cells in enumerate(lines[1:], start=2):
+        if not cells:
+            continue
+        if len(cells) != len(METRICS_COLUMNS):
+            raise InputError(f"{path}: row {line} has {len(cells)} fields, the header has {len(METRICS_COLUMNS)}.")
+        row = dict(zip(METRICS_COLUMNS, cells))
+        if row["source"] not in SOURCES:
+            raise InputError(f"{path}: row {line}, column 'source': {row['source']!r} is not one of "
+                             f"{', '.join(SOURCES)}.")
+        for c in ("success_time_s", "ergodic_metric"):
+            try:
+                row[c] = float(row[c]) if row[c].strip() else float("nan")
+            except ValueError:
+                raise InputError(f"{path}: row {line}, column {c!r}: {row[c]!r} is not a number.") from None
+        if subject is None or row["subject"] == subject:
+            rows.append(row)
+    return rows
+
+
 def load_reconstructions(*folders: str | Path) -> dict[str, dict[int, Trajectory]]:
     """A subject's reconstructions (none or one folder) as {definition: {seed: Trajectory}}."""
     out: dict[str, dict] = {}
