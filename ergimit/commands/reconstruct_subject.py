@@ -49,13 +49,13 @@ def run(args) -> int:
     from ..control.sac import reconstruct
     from ..definitions import TaskDefinition
     from ..errors import InputError
-    from ..study.format import read_study
+    from ..study.format import read_study_file
     from ..study.results import reconstruction_name
     from ..trajectories import write_trajectory
 
     if args.duration <= 0:
         raise InputError(f"--duration must be positive, got {args.duration}.")
-    plant = read_study(args.study).plant
+    plant = read_study_file(args.study).plant
     config = sac_config(args.sac)
     out = Path(args.out)
     # the folder appears complete or not at all: written as a hidden sibling, renamed when done
