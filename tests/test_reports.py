@@ -219,3 +219,35 @@ def test_the_likely_cause_is_argued_from_the_numbers():
     assert out[-1].startswith("likely cause: posonly loses most where demos is best (rho = -1.00)")
     few = causes(PAPER_CLAIMS[1], row, values, subjects[:5])
     assert few[-1].startswith("likely cause: only 5 subjects")
+
+
+def test_pages_figures_and_the_snakefile_import_neither_pandas_nor_numba():
+    import subprocess
+    import sys
+
+    code = ("import sys\n"
+            "from ergimit.commands.report_index import participants\n"
+            "from ergimit.evaluation import stays\n"
+            "from ergimit.figures.cartpole import definitions_figure, demos_figure\n"
+            "from ergimit.reports.html import banner, subject_page\n"
+            "from ergimit.study.format import read_study_file, read_table, subject_ids\n"
+            "from ergimit.study.results import load_reconstructions, read_metric_rows, subject_panels\n"
+            "from ergimit.study.select import EXPERT, demo_paths, read_selection, study_success\n"
+            "print(sorted(m for m in ('pandas', 'numba', 'matplotlib', 'scipy') if m in sys.modules))\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
+
+
+def test_a_study_file_reads_the_protocol_without_the_trials(tmp_path):
+    from ergimit.errors import InputError
+    from ergimit.study.format import DEFAULT_PROTOCOL, read_study_file, write_study_yaml
+    from ergimit.study.select import study_success
+    from ergimit.systems import load_plant
+
+    protocol = {**DEFAULT_PROTOCOL, "success": {"theta": 0.3, "theta_dot": 0.5}}
+    write_study_yaml(tmp_path, "lab", load_plant().to_dict(), protocol)
+    study = read_study_file(tmp_path)                      # no participants.csv, no trials/
+    assert study.name == "lab" and study_success(study) == (0.3, 0.5) and study.plant == load_plant()
+    (tmp_path / "study.yaml").write_text("name: [lab\n")
+    with pytest.raises(InputError, match=r"study.yaml: not valid YAML at line"):
+        read_study_file(tmp_path)
