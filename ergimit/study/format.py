@@ -266,8 +266,7 @@ def numeric_column(col: pd.Series, path: Path, name: str, first_row: int, whole:
 
 @dataclass
 class StudyFile:
-    """A study folder's study.yaml as a dict (name, plant, protocol), read without its participants and
-    trials: enough for the commands that need the protocol's success set or the study's name."""
+    """A study folder's study.yaml as a dict (name, plant, protocol), without its participants and trials."""
 
     folder: Path
     config: dict
