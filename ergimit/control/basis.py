@@ -43,6 +43,40 @@ def tables(x, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t):
             c, sn = c * c1 - sn * s1, sn * c1 + c * s1
 
 
+@njit(cache=True, fastmath=True, inline="always")
+def cos_table(x, feat_idx, lo, L, periodic, inv_hd, cos_t):
+    """cos(k z_i)/h_{i,k} at the features of x (as `tables`, without the derivatives: for sums of F_k)."""
+    K1 = cos_t.shape[1]
+    for i in range(feat_idx.shape[0]):
+        s = x[feat_idx[i]]
+        if periodic[i]:
+            s = (s - lo[i]) % L[i]
+        else:
+            s = min(max(s - lo[i], 0.0), L[i])
+        zi = s * np.pi / L[i]
+        c1 = np.cos(zi)
+        s1 = np.sin(zi)
+        c = 1.0
+        sn = 0.0
+        for k in range(K1):
+            cos_t[i, k] = c * inv_hd[i, k]
+            c, sn = c * c1 - sn * s1, sn * c1 + c * s1
+
+
+@njit(cache=True, fastmath=True, inline="always")
+def add_F(cos_t, weight, acc):
+    """acc_k += weight * F_k(x) (accumulate_F without keeping the terms)."""
+    n, K1 = cos_t.shape
+    if n == 2:
+        for a in range(K1):
+            base = weight * cos_t[0, a]
+            for k in range(K1):
+                acc[a * K1 + k] += base * cos_t[1, k]
+        return
+    work = np.empty(acc.shape[0])
+    accumulate_F(cos_t, weight, work, acc)
+
+
 @njit(cache=True, fastmath=True)
 def second_derivative_table(cos_t, dz, d2_t):
     """d^2/dx_i^2 of cos(k z_i)/h_{i,k} = -k^2 (dz_i)^2 cos(k z_i)/h_{i,k}."""

@@ -33,9 +33,46 @@ def _ergodic_grad_hess(x, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, 
 
 
 @njit(cache=True, fastmath=True, inline="always")
+def _add_psd_part_2(H, feat_idx, lxx):
+    """The 2 x 2 case of _add_psd_part in closed form: l1 >= l2 the eigenvalues, v the unit eigenvector of l1."""
+    a = H[0, 0]
+    b = H[0, 1]
+    c = H[1, 1]
+    mean = 0.5 * (a + c)
+    r = np.sqrt(0.25 * (a - c) * (a - c) + b * b)
+    l1 = mean + r
+    l2 = mean - r
+    i0 = feat_idx[0]
+    i1 = feat_idx[1]
+    if l2 >= 0.0:
+        p00, p01, p11 = a, b, c
+    elif l1 <= 0.0:
+        return
+    else:
+        # (b, l1 - a) and (l1 - c, b) both span the eigenvector of l1; take the better conditioned one
+        v0, v1 = b, l1 - a
+        if (l1 - c) * (l1 - c) > v1 * v1:
+            v0, v1 = l1 - c, b
+        nrm = v0 * v0 + v1 * v1
+        if nrm == 0.0:  # H = l1 I
+            p00, p01, p11 = l1, 0.0, l1
+        else:
+            p00 = l1 * v0 * v0 / nrm
+            p01 = l1 * v0 * v1 / nrm
+            p11 = l1 * v1 * v1 / nrm
+    lxx[i0, i0] += p00
+    lxx[i0, i1] += p01
+    lxx[i1, i0] += p01
+    lxx[i1, i1] += p11
+
+
+@njit(cache=True, fastmath=True, inline="always")
 def _add_psd_part(H, feat_idx, lxx, V):
     """lxx[features] += the positive semidefinite part of the symmetric H (H and the scratch V are overwritten)."""
     n = H.shape[0]
+    if n == 2:
+        _add_psd_part_2(H, feat_idx, lxx)
+        return
     # positive semidefinite part: eigen-decompose (Jacobi sweeps; n is the small feature dimension)
     for i in range(n):
         for j in range(n):
@@ -161,14 +198,16 @@ def _forward(sys_id, p, x0, U, X, kff, Kfb, alpha, dt, lim, spec, c_past, t_past
         Un[j, :] = ua
         Jr += dt * _running_cost(Xn[j], ua, R, bar_idx, bar_lo, bar_hi, bar_w)
         _rk4(sys_id, Xn[j], ua, p, dt, Xn[j + 1], k1, k2, k3, k4, tmp)
-        basis.tables(Xn[j + 1], feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
-        basis.accumulate_F(cos_t, dt, work, ck)
+        basis.cos_table(Xn[j + 1], feat_idx, lo, L, periodic, inv_hd, cos_t)
         if wd != 0.0:  # the running density term, as rollout_cost adds it
+            basis.accumulate_F(cos_t, dt, work, ck)
             dens = 0.0
             for r in range(M):
                 dens += phi[r] * work[r]
             if dens < 0.0:
                 Jr -= wd * dens
+        else:
+            basis.add_F(cos_t, dt, ck)
     total = t_past + N * dt
     eps = 0.0
     for r in range(M):

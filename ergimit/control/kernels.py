@@ -171,16 +171,18 @@ def rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, sta
         Uact[j, :] = ua
         J_prefix[j + 1] = J_prefix[j] + dt * _running_cost(X[j], ua, R, bar_idx, bar_lo, bar_hi, bar_w)
         _rk4(sys_id, X[j], ua, p, dt, X[j + 1], k1, k2, k3, k4, tmp)
-        basis.tables(X[j + 1], feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
+        basis.cos_table(X[j + 1], feat_idx, lo, L, periodic, inv_hd, cos_t)
         for r in range(M):
             ck_prefix[j + 1, r] = ck_prefix[j, r]
-        basis.accumulate_F(cos_t, dt, work, ck_prefix[j + 1])
         if wd != 0.0:
+            basis.accumulate_F(cos_t, dt, work, ck_prefix[j + 1])
             dens = 0.0
             for r in range(M):
                 dens += phi[r] * work[r]
             if dens < 0.0:
                 J_prefix[j + 1] -= wd * dens
+        else:
+            basis.add_F(cos_t, dt, ck_prefix[j + 1])
     total = t_past + N * dt
     eps = 0.0
     for r in range(M):
