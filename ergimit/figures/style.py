@@ -6,7 +6,7 @@
     ...
     savefig(fig, "results/figures/fig2")     # writes fig2.png and fig2.pdf, closes the figure
 
-`savefig` renders with the Agg backend and strips the software and date stamps, so the same figure
+`savefig` renders with the Agg backend (the PDF keeps the layout computed for the PNG) and strips the software and date stamps, so the same figure
 always gives the same bytes (PNG and PDF), and writes atomically (a partial file never looks complete).
 """
 
@@ -43,7 +43,9 @@ def savefig(fig, path: str | Path, formats=FORMATS) -> list[Path]:
     if stem.suffix in tuple(f".{f}" for f in FORMATS):
         stem = stem.with_suffix("")
     written = []
-    for fmt in formats:
+    for i, fmt in enumerate(formats):
+        if i == 1 and fig.get_layout_engine() is not None:
+            fig.set_layout_engine("none")  # keep the layout the first format computed: the same page, half the cost
         buf = io.BytesIO()
         fig.savefig(buf, format=fmt, metadata=METADATA.get(fmt))
         target = stem.with_name(f"{stem.name}.{fmt}")
