@@ -6,8 +6,9 @@
     ...
     savefig(fig, "results/figures/fig2")     # writes fig2.png and fig2.pdf, closes the figure
 
-`savefig` renders with the Agg backend (the PDF keeps the layout computed for the PNG) and strips the software and date stamps, so the same figure
-always gives the same bytes (PNG and PDF), and writes atomically (a partial file never looks complete).
+`savefig` renders with the Agg backend (the PDF keeps the layout computed for the PNG) and strips the
+software and date stamps, so the same figure always gives the same bytes (PNG and PDF), and writes
+atomically (a partial file never looks complete).
 """
 
 from __future__ import annotations
