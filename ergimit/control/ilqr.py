@@ -14,7 +14,8 @@ import numpy as np
 from numba import njit
 
 from . import basis
-from .kernels import _dfdx, _h, _rk4, _running_cost, _safe, has_safety_sets, rollout_cost, sac_plan, update_memory
+from .kernels import (_dfdx, _h, _rk4, _safe, feedback_rollout_cost, has_safety_sets, rollout_cost, sac_plan,
+                      update_memory)
 
 
 @njit(cache=True, fastmath=True, inline="always")
@@ -163,60 +164,6 @@ def _solve_spd(M, b, out, Lc, y):
 
 
 @njit(cache=True, fastmath=True)
-def _forward(sys_id, p, x0, U, X, kff, Kfb, alpha, dt, lim, spec, c_past, t_past, q, R, barrier, Xn, Un):
-    """Roll out u_j = U_j + alpha k_j + K_j (x_j - X_j) (limited) from x0; return J as rollout_cost does."""
-    N, m = U.shape
-    ns = x0.shape[0]
-    feat_idx, lo, L, periodic, inv_hd, Lam, phi, eta = spec[0], spec[1], spec[2], spec[3], spec[4], spec[5], spec[6], spec[7]
-    has_sets = has_safety_sets(spec)
-    n, K1 = inv_hd.shape
-    M = Lam.shape[0]
-    cos_t = np.empty((n, K1))
-    dsin_t = np.empty((n, K1))
-    work = np.empty(M)
-    z = np.empty(n)
-    dz = np.empty(n)
-    k1 = np.empty(ns)
-    k2 = np.empty(ns)
-    k3 = np.empty(ns)
-    k4 = np.empty(ns)
-    tmp = np.empty(ns)
-    ua = np.empty(m)
-    uc = np.empty(m)
-    ck = np.zeros(M)
-    bar_idx, bar_lo, bar_hi, bar_w = barrier
-    wd = 2.0 * q * eta / (t_past + N * dt)
-    Jr = 0.0
-    Xn[0, :] = x0
-    for j in range(N):
-        for i in range(m):
-            acc = U[j, i] + alpha * kff[j, i]
-            for r in range(ns):
-                acc += Kfb[j, i, r] * (Xn[j, r] - X[j, r])
-            uc[i] = acc
-        _safe(Xn[j], uc, lim, spec, has_sets, dt, ua)
-        Un[j, :] = ua
-        Jr += dt * _running_cost(Xn[j], ua, R, bar_idx, bar_lo, bar_hi, bar_w)
-        _rk4(sys_id, Xn[j], ua, p, dt, Xn[j + 1], k1, k2, k3, k4, tmp)
-        basis.cos_table(Xn[j + 1], feat_idx, lo, L, periodic, inv_hd, cos_t)
-        if wd != 0.0:  # the running density term, as rollout_cost adds it
-            basis.accumulate_F(cos_t, dt, work, ck)
-            dens = 0.0
-            for r in range(M):
-                dens += phi[r] * work[r]
-            if dens < 0.0:
-                Jr -= wd * dens
-        else:
-            basis.add_F(cos_t, dt, ck)
-    total = t_past + N * dt
-    eps = 0.0
-    for r in range(M):
-        d = (t_past * c_past[r] + ck[r]) / total - phi[r]
-        eps += Lam[r] * d * d
-    return q * eps + Jr
-
-
-@njit(cache=True, fastmath=True)
 def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, mu, alphas, X, Uact, ckp, Jp,
                 J0, have_rollout):
     """One ergodic iLQR step on the plan U (in place; U becomes the limited, refined commands).
@@ -352,9 +299,14 @@ def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, 
                 Vxx[c, i] = s
     Xn = np.empty((N + 1, ns))
     Un = np.empty((N, m))
+    ckn = np.empty((N + 1, M))
+    Jn = np.empty(N + 1)
+    Xn[0, :] = x0
+    ckn[0, :] = 0.0
+    Jn[0] = 0.0
     for a in range(alphas.shape[0]):
-        J = _forward(sys_id, p, x0, Uact, X, kff, Kfb, alphas[a], dt, lim, spec, c_past, t_past, q, R, barrier,
-                     Xn, Un)
+        J = feedback_rollout_cost(sys_id, p, Uact, dt, lim, spec, c_past, t_past, q, R, barrier, 0, Xn, Un, ckn, Jn,
+                                  X, kff, Kfb, alphas[a])
         if J < J0:
             U[:, :] = Un
             return J0, J, True
@@ -376,6 +328,7 @@ def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, U0, lim, spec, q, R, b
     phi = spec[6]
     M = Lam.shape[0]
     U = U0.copy()
+    has_sets = has_safety_sets(spec)
     c_past = np.zeros(M)
     t_past = 0.0
     k1 = np.empty(ns)
@@ -407,7 +360,7 @@ def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, U0, lim, spec, q, R, b
                                ckh, Jh, J, have)
         if ok:
             n_ilqr += 1
-        _safe(x, U[0], lim, spec, has_safety_sets(spec), dt, ua)
+        _safe(x, U[0], lim, spec, has_sets, dt, ua)
         h = dt / substeps
         for sub in range(substeps):
             row = step * substeps + sub

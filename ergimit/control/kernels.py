@@ -147,27 +147,45 @@ def rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, sta
     Rows before `start` of X, ck_prefix (running sums of F_k dt) and J_prefix are taken as given, so a
     line-search trial re-simulates only from where its action begins.
     """
+    m = U.shape[1]
+    return feedback_rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, start, X, Uact,
+                                 ck_prefix, J_prefix, X, np.zeros((0, m)), np.zeros((0, m, X.shape[1])), 0.0)
+
+
+@njit(cache=True, fastmath=True)
+def feedback_rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, start, X, Uact,
+                          ck_prefix, J_prefix, Xref, kff, Kfb, alpha):
+    """rollout_cost under the commands u_j = U_j + alpha kff_j + Kfb_j (x_j - Xref_j) (iLQR's forward pass);
+    with no gains (kff, Kfb of length 0) the commands are U_j, as rollout_cost gives them."""
     N, m = U.shape
     ns = X.shape[1]
+    feedback = Kfb.shape[0] > 0
     feat_idx, lo, L, periodic, inv_hd, Lam, phi, eta = spec[0], spec[1], spec[2], spec[3], spec[4], spec[5], spec[6], spec[7]
     has_sets = has_safety_sets(spec)
     n, K1 = inv_hd.shape
     M = Lam.shape[0]
     cos_t = np.empty((n, K1))
-    dsin_t = np.empty((n, K1))
     work = np.empty(M)
-    z = np.empty(n)
-    dz = np.empty(n)
     k1 = np.empty(ns)
     k2 = np.empty(ns)
     k3 = np.empty(ns)
     k4 = np.empty(ns)
     tmp = np.empty(ns)
     ua = np.empty(m)
+    uc = np.empty(m)
     bar_idx, bar_lo, bar_hi, bar_w = barrier
     wd = 2.0 * q * eta / (t_past + N * dt)  # running density term, see adjoint
     for j in range(start, N):
-        _safe(X[j], U[j], lim, spec, has_sets, dt, ua)
+        if feedback:
+            for i in range(m):
+                acc = U[j, i] + alpha * kff[j, i]
+                for r in range(ns):
+                    acc += Kfb[j, i, r] * (X[j, r] - Xref[j, r])
+                uc[i] = acc
+        else:
+            for i in range(m):
+                uc[i] = U[j, i]
+        _safe(X[j], uc, lim, spec, has_sets, dt, ua)
         Uact[j, :] = ua
         J_prefix[j + 1] = J_prefix[j] + dt * _running_cost(X[j], ua, R, bar_idx, bar_lo, bar_hi, bar_w)
         _rk4(sys_id, X[j], ua, p, dt, X[j + 1], k1, k2, k3, k4, tmp)
@@ -374,6 +392,7 @@ def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, replan_every, U0, lim,
     phi = spec[6]
     M = Lam.shape[0]
     U = U0.copy()
+    has_sets = has_safety_sets(spec)
     c_past = np.zeros(M)
     t_past = 0.0
     k1 = np.empty(ns)
@@ -400,7 +419,7 @@ def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, replan_every, U0, lim,
                                  lam0, omega, max_backtracks, Xh, Uh, ckh, Jh)
             if ok:
                 accepted += 1
-        _safe(x, U[0], lim, spec, has_safety_sets(spec), dt, ua)
+        _safe(x, U[0], lim, spec, has_sets, dt, ua)
         h = dt / substeps
         for sub in range(substeps):
             row = step * substeps + sub
