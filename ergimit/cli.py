@@ -22,6 +22,7 @@ USER_COMMANDS = {
     "export": ("ergimit.commands.export", "write a study's attempts as the trajectory CSVs that learn takes"),
     "record": ("ergimit.commands.record", "drive the cart-pole yourself through the study protocol (or an arm task) and record it"),
     "replay": ("ergimit.commands.replay", "animate a recorded attempt (and a reconstruction) in a window, or write a GIF/MP4"),
+    "verify": ("ergimit.commands.verify", "check a finished run's tables against the published run's checksums"),
 }
 
 # The pipeline's steps (the Snakefile runs them; each also works alone).
@@ -60,6 +61,7 @@ EXAMPLES = {
     "import-ros": "python -m ergimit import-ros trial1.csv trial2.csv --subject R01 --set 1 --out my-study",
     "export": "python -m ergimit export my-study --subject R01 --set 1 --attempt 1 --out attempt.csv",
     "record": "python -m ergimit record cartpole --subject S01 --out my-study",
+    "verify": "python -m ergimit verify results",
     "replay": "python -m ergimit replay my-study --subject S01 --set 1 --attempt 2 --out attempt.gif",
     "simulate-study": "python -m ergimit simulate-study --out results/study --subjects 4",
     "simulate-expert": "python -m ergimit simulate-expert --out results/expert",

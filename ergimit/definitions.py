@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError
-from .spectral import Basis
+from .spectral import Basis, weighted_sum
 from .trajectories import Trajectory, atomic_write_text, read_text
 
 FORMAT = "ergimit-task-definition/1"
@@ -170,7 +170,7 @@ def _length_weighted(space: FeatureSpace, demos: list[Trajectory]) -> tuple[np.n
     total = sum(durations)
     c = basis.c_k_batch([(d.t, space.features(d)) for d in demos])
     weights = [T / total for T in durations]
-    return np.asarray(weights) @ c, weights
+    return weighted_sum(weights, c), weights
 
 
 def _describe(demos, label, weights):
@@ -195,7 +195,7 @@ def learn(space: FeatureSpace, positives=(), negatives=(), uniform: bool = False
         if len(weights) != len(demos):
             raise InputError(f"learn: {len(weights)} weights for {len(demos)} demonstrations.")
         c = basis.c_k_batch([(d.t, space.features(d)) for d in demos])
-        phi = np.asarray(weights, float) @ c
+        phi = weighted_sum(weights, c)
         prov = {"method": "explicit-weights", "demos": _describe(positives, "positive", weights[:len(positives)])
                 + _describe(negatives, "negative", weights[len(positives):])}
         if uniform:

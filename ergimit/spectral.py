@@ -12,6 +12,8 @@ from functools import cached_property
 
 import numpy as np
 
+from .fpmath import cos_array, sin_array
+
 _CHUNK = 4096  # samples per block when evaluating F_k, to bound memory for large K and n
 
 
@@ -58,8 +60,15 @@ class Basis:
 
     @cached_property
     def Lambda_k(self) -> np.ndarray:
-        """Sobolev weights (1 + ||k||^2)^(-(n+1)/2): low frequencies matter most."""
-        return (1.0 + np.sum(self.k.astype(float) ** 2, axis=1)) ** (-(self.n + 1) / 2.0)
+        """Sobolev weights (1 + ||k||^2)^(-(n+1)/2): low frequencies matter most.
+
+        Computed as 1 / sqrt(1 + ||k||^2)^(n+1) by repeated products: the same bits everywhere (pow is not).
+        """
+        root = np.sqrt(1.0 + np.sum(self.k * self.k, axis=1).astype(float))
+        power = np.ones_like(root)
+        for _ in range(self.n + 1):
+            power = power * root
+        return 1.0 / power
 
     @property
     def volume(self) -> float:
@@ -78,7 +87,7 @@ class Basis:
         orders = np.arange(self.K + 1)
         for a in range(0, z.shape[0], _CHUNK):
             zc = z[a:a + _CHUNK]
-            cos = np.cos(zc[:, :, None] * orders)            # (B, n, K+1)
+            cos = cos_array(zc[:, :, None] * orders)         # (B, n, K+1)
             block = np.ones((zc.shape[0], self.k.shape[0]))
             for i in range(self.n):
                 block *= cos[:, i, self.k[:, i]]
@@ -91,8 +100,8 @@ class Basis:
         z = self._scaled(x)
         inside = (x >= np.asarray(self.lo)) & (x <= np.asarray(self.hi))
         orders = np.arange(self.K + 1)
-        cos = np.cos(z[:, :, None] * orders)
-        dsin = -np.sin(z[:, :, None] * orders) * orders * (np.pi / self.L)[None, :, None]
+        cos = cos_array(z[:, :, None] * orders)
+        dsin = -sin_array(z[:, :, None] * orders) * orders * (np.pi / self.L)[None, :, None]
         out = np.empty((z.shape[0], self.k.shape[0], self.n))
         for d in range(self.n):
             g = np.ones((z.shape[0], self.k.shape[0]))
@@ -116,7 +125,7 @@ class Basis:
         w = np.zeros_like(t)
         w[:-1] += dt / 2.0
         w[1:] += dt / 2.0
-        return (w @ self.F_k(x)) / T
+        return weighted_sum(w, self.F_k(x)) / T
 
     def c_k_batch(self, trajectories) -> np.ndarray:
         """c_k of several trajectories [(t, x), ...] -> (B, M); lengths may differ."""
@@ -132,11 +141,11 @@ class Basis:
     def phi_k_from_density(self, density, points_per_dim: int = 64) -> np.ndarray:
         """Distribution coefficients phi_k = int phi(x) F_k(x) dx of a density callable phi(x (N, n))."""
         grid, cell = self.quadrature_grid(points_per_dim)
-        return cell * (np.asarray(density(grid), float) @ self.F_k(grid))
+        return cell * weighted_sum(np.asarray(density(grid), float), self.F_k(grid))
 
     def density(self, phi_k, x) -> np.ndarray:
         """The density back from coefficients: phi(x) = sum_k phi_k F_k(x), at points x (N, n)."""
-        return self.F_k(x) @ np.asarray(phi_k, float)
+        return np.sum(self.F_k(x) * np.asarray(phi_k, float)[None, :], axis=1)
 
     def density_grid(self, phi_k, points_per_dim: int = 100) -> tuple[list[np.ndarray], np.ndarray]:
         """The density on a regular grid for heat maps: (axes, values of shape (points,)*n)."""
@@ -154,6 +163,15 @@ class Basis:
     def delta_phi_k(self, point) -> np.ndarray:
         """Coefficients of a Dirac delta at `point`: phi_k = F_k(point)."""
         return self.F_k(np.asarray(point, float)[None, :])[0]
+
+
+def weighted_sum(w, rows) -> np.ndarray:
+    """sum_i w_i rows_i, row by row in order (w @ rows would go to BLAS, whose summation order depends on the CPU)."""
+    w = np.asarray(w, float)
+    rows = np.asarray(rows, float)
+    if w.shape[0] != rows.shape[0]:
+        raise ValueError(f"{w.shape[0]} weights for {rows.shape[0]} rows")
+    return np.sum(w[:, None] * rows, axis=0)
 
 
 def ergodic_metric(c_k, phi_k, Lambda_k) -> np.ndarray:

@@ -15,6 +15,7 @@ import numpy as np
 import yaml
 from numba import njit
 
+from . import fpmath as fp
 from .errors import InputError
 
 # ---------------------------------------------------------------------------------------------
@@ -28,8 +29,7 @@ def cartpole_f(x, u, p, out):
 
     p = [g/l, b = B/(m l^2), 1/l]; x = [theta, theta_dot, x_c, x_c_dot]; u has one entry.
     """
-    s = np.sin(x[0])
-    c = np.cos(x[0])
+    s, c = fp.sincos(x[0])
     out[0] = x[1]
     out[1] = p[0] * s - p[1] * x[1] - p[2] * c * u[0]
     out[2] = x[3]
@@ -41,7 +41,7 @@ def cartpole_dfdx(x, u, p, out):
     """Jacobian df/dx of the cart-pole (4 x 4)."""
     out[:, :] = 0.0
     out[0, 1] = 1.0
-    out[1, 0] = p[0] * np.cos(x[0]) + p[2] * np.sin(x[0]) * u[0]
+    out[1, 0] = p[0] * fp.cos(x[0]) + p[2] * fp.sin(x[0]) * u[0]
     out[1, 1] = -p[1]
     out[2, 3] = 1.0
 
@@ -50,7 +50,7 @@ def cartpole_dfdx(x, u, p, out):
 def cartpole_h(x, p, out):
     """Input matrix h(x) = [0, -cos(theta)/l, 0, 1]^T (4 x 1)."""
     out[0, 0] = 0.0
-    out[1, 0] = -p[2] * np.cos(x[0])
+    out[1, 0] = -p[2] * fp.cos(x[0])
     out[2, 0] = 0.0
     out[3, 0] = 1.0
 

@@ -62,7 +62,7 @@ def test_full_speed_at_a_wall_stops_before_it(alpha):
     cfg = replace(ARM_SAC, wall_alpha=alpha)
     lim, _ = _limits_and_barriers(ARM_PLANT, space, cfg, np.array([[0.0, 0.6], [0.0, 1.0]]))
     xs = _drive(ARM_PLANT, [0.5, 0.5, 0.1, 0.0], [0.5, 0.0], lim, make_spec(d, [0, 1]), 0.05, 200)
-    assert xs[:, 0].max() <= 0.6 + 1e-8  # a nanometre of rounding (fastmath)
+    assert xs[:, 0].max() <= 0.6 + 1e-8  # a nanometre of rounding
     assert abs(xs[-1, 2]) < 1e-3 and xs[-1, 0] > 0.59  # it stopped at the wall, not short of it
     assert braking_room(0.5, 0.1, 0.6, 0.5) == pytest.approx(0.1 - 0.01)
 

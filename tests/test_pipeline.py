@@ -102,6 +102,48 @@ def test_snakemake_report_has_every_figure(work, results, tmp_path):
         assert any(n.endswith(fig) for n in names), fig
 
 
+def _cartpole_tables(sums: dict) -> dict:
+    """The published checksums of the cart-pole tables (the session's small run leaves the arm out)."""
+    return {rel: digest for rel, digest in sums.items() if not rel.startswith("arm/")}
+
+
+def test_tables_match_the_published_checksums_of_the_small_run(results):
+    """The tables of this fresh run are byte for byte those of the run whose checksums the package
+    publishes (ergimit/data/checksums/small.sha256): the same numbers on any machine that runs CI."""
+    from ergimit.study.checksums import compare, published
+
+    expected = _cartpole_tables(published("small"))
+    assert "metrics.csv" in expected and "stats/comparisons.csv" in expected
+    problems = compare(results, expected)
+    problems = [p for p in problems if not (p.kind == "extra" and p.table.startswith("arm/"))]
+    assert not problems, "\n".join(p.sentence(results, "small") for p in problems)
+
+
+def test_verify_names_the_table_of_a_changed_reconstruction(results, tmp_path):
+    """`verify` passes on this run and fails, naming metrics.csv, once one reconstruction's row changes."""
+    from ergimit.study.checksums import format_checksums, table_checksums
+
+    sums = tmp_path / "published.sha256"
+    sums.write_text(format_checksums(table_checksums(results)))
+    ok = subprocess.run([sys.executable, "-m", "ergimit", "verify", str(results), "--checksums", str(sums)],
+                        cwd=ROOT, capture_output=True, text=True)
+    assert ok.returncode == 0, ok.stderr
+    assert "byte-identical" in ok.stdout
+    changed = tmp_path / "changed"
+    shutil.copytree(results, changed, ignore=shutil.ignore_patterns("raw", "reconstructions", "figures", "report"))
+    lines = (changed / "metrics.csv").read_text().splitlines(keepends=True)
+    row = next(i for i, line in enumerate(lines) if ",posneg," in line)
+    cells = lines[row].rstrip("\n").split(",")
+    cells[-1] = repr(float(cells[-1]) * 1.000001)      # one reconstruction's ergodic metric, a millionth off
+    lines[row] = ",".join(cells) + "\n"
+    (changed / "metrics.csv").write_text("".join(lines))
+    bad = subprocess.run([sys.executable, "-m", "ergimit", "verify", str(changed), "--checksums", str(sums)],
+                         cwd=ROOT, capture_output=True, text=True)
+    assert bad.returncode == 1
+    assert f"{changed / 'metrics.csv'}: differs from the published" in bad.stderr
+    assert "1 of" in bad.stderr.splitlines()[-1]
+
+
 def test_rerun_of_removed_outputs_gives_the_same_bytes(work, results):
     """Outputs removed (as after a crash) are rebuilt byte for byte: selection, reconstructions, tables, figures."""
     keep = {p: (results / p).read_bytes() for p in TABLES + ("figures/fig4.png", "figures/fig4.pdf",

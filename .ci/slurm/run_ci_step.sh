@@ -85,6 +85,14 @@ rc=$?
 [ $rc -eq 0 ] || fail "SLURM could not be installed or did not come up (reason above)"
 
 # --- the same configuration locally and through SLURM, one after the other (one .snakemake lock)
+# The local run is also the check of the compiled arithmetic (docs/engine.md, "Bit-for-bit on every
+# machine"): compiled for this CPU (not the package's generic target), from an empty numba cache, with
+# NumPy's AVX2 loops switched off; the SLURM run uses the warm generic cache of the tests. Their tables
+# must still be byte-identical. (glibc's FMA variants stay on: pybullet's physics calls them, and every
+# x86-64 CPU with FMA gets the same ones; tests/test_fpmath.py switches them off for the cart-pole.)
+HOST_CPU=$(python -c "import llvmlite.binding as llvm; print(llvm.get_host_cpu_name())")
+say "local run: NUMBA_CPU_NAME=$HOST_CPU, empty cache, NPY_DISABLE_CPU_FEATURES=X86_V3"
+NUMBA_CPU_NAME=$HOST_CPU NUMBA_CACHE_DIR="$WORK/numba-cache-host" NPY_DISABLE_CPU_FEATURES=X86_V3 \
 run_snakemake local -s "$SNAKEFILE" --cores 2 "${CONFIG[@]}" --config "results_dir=$WORK/results-local" \
     || { show_log local; fail "the local run (--cores 2) failed"; }
 run_snakemake slurm -s "$SNAKEFILE" --profile profiles/slurm "${CONFIG[@]}" --config "results_dir=$WORK/results-slurm" \

@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 import pybullet as p
 
+from .. import fpmath as fp
 from .scores import cleaning_score, reaching_score
 from .sim import ArmSim
 from .tasks import CleaningTask, ReachingTask, TaskLayout
@@ -117,7 +118,7 @@ class ScriptedOperator:
 def _octagon(centre, radius, first_angle, steps, direction) -> list:
     """`steps` vertices of an octagon around `centre`, from `first_angle`, turning by `direction` (+1 ccw)."""
     angles = first_angle + direction * np.pi / 4 * np.arange(steps)
-    return [np.asarray(centre) + radius * np.array([np.cos(a), np.sin(a)]) for a in angles]
+    return [np.asarray(centre) + radius * np.array([fp.cos(a), fp.sin(a)]) for a in angles]
 
 
 def _heading(centre, point) -> float:

@@ -16,6 +16,7 @@ import numpy as np
 import pybullet as p
 import pybullet_data
 
+from .. import fpmath as fp
 from ..errors import InputError
 from .tasks import ReachingTask, TaskLayout
 
@@ -162,7 +163,7 @@ class ArmSim:
                                        physicsClientId=self._kid)
         jac = np.vstack([lin, ang])[:, : len(ARM_JOINTS)]
         q = q.copy()
-        q[: len(ARM_JOINTS)] += np.linalg.lstsq(jac, error, rcond=None)[0]
+        q[: len(ARM_JOINTS)] += fp.min_norm_step(np.ascontiguousarray(jac, dtype=float), error)
         return q
 
     def forward_kinematics(self, q) -> np.ndarray:

@@ -11,8 +11,10 @@ Two-dimensional feature spaces (the cart-pole's and the arm's) take a direct out
 import numpy as np
 from numba import njit
 
+from .. import fpmath as fp
 
-@njit(cache=True, fastmath=True, inline="always")
+
+@njit(cache=True, inline="always")
 def tables(x, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t):
     """Scaled features z in [0, pi] of state x, dz/dx (0 where a feature is clipped), and the tables
     cos(k z_i)/h_{i,k} and d/dx_i of it, k = 0..K, by the angle-sum recurrence."""
@@ -33,8 +35,7 @@ def tables(x, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t):
             else:
                 dz[i] = np.pi / L[i]
         z[i] = s * np.pi / L[i]
-        c1 = np.cos(z[i])
-        s1 = np.sin(z[i])
+        s1, c1 = fp.sincos(z[i])
         c = 1.0
         sn = 0.0
         for k in range(K1):
@@ -43,7 +44,7 @@ def tables(x, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t):
             c, sn = c * c1 - sn * s1, sn * c1 + c * s1
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def cos_table(x, feat_idx, lo, L, periodic, inv_hd, cos_t):
     """cos(k z_i)/h_{i,k} at the features of x (as `tables`, without the derivatives: for sums of F_k)."""
     K1 = cos_t.shape[1]
@@ -54,8 +55,7 @@ def cos_table(x, feat_idx, lo, L, periodic, inv_hd, cos_t):
         else:
             s = min(max(s - lo[i], 0.0), L[i])
         zi = s * np.pi / L[i]
-        c1 = np.cos(zi)
-        s1 = np.sin(zi)
+        s1, c1 = fp.sincos(zi)
         c = 1.0
         sn = 0.0
         for k in range(K1):
@@ -63,7 +63,7 @@ def cos_table(x, feat_idx, lo, L, periodic, inv_hd, cos_t):
             c, sn = c * c1 - sn * s1, sn * c1 + c * s1
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def add_F(cos_t, weight, acc):
     """acc_k += weight * F_k(x) (accumulate_F without keeping the terms)."""
     n, K1 = cos_t.shape
@@ -77,7 +77,7 @@ def add_F(cos_t, weight, acc):
     accumulate_F(cos_t, weight, work, acc)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def second_derivative_table(cos_t, dz, d2_t):
     """d^2/dx_i^2 of cos(k z_i)/h_{i,k} = -k^2 (dz_i)^2 cos(k z_i)/h_{i,k}."""
     n, K1 = cos_t.shape
@@ -86,7 +86,7 @@ def second_derivative_table(cos_t, dz, d2_t):
             d2_t[i, k] = -k * k * cos_t[i, k] * dz[i] * dz[i]
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def accumulate_F(cos_t, weight, work, acc):
     """work_k = weight * F_k(x) and acc_k += work_k (last dimension fastest)."""
     n, K1 = cos_t.shape
@@ -110,7 +110,7 @@ def accumulate_F(cos_t, weight, work, acc):
         acc[m] += work[m]
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def contract(w, cos_t, dsin_t, d2_t, mode, work):
     """sum_k w_k prod_d T_d[k_d], T_d the cosine (mode[d] = 0), first (1) or second (2) derivative table."""
     n, K1 = cos_t.shape
@@ -133,7 +133,7 @@ def contract(w, cos_t, dsin_t, d2_t, mode, work):
     return work[0]
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def value(w, cos_t, dsin_t, work):
     """sum_k w_k F_k(x)."""
     n, K1 = cos_t.shape
@@ -148,7 +148,7 @@ def value(w, cos_t, dsin_t, work):
     return contract(w, cos_t, dsin_t, cos_t, np.zeros(n, np.int64), work)
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def gradient(w, cos_t, dsin_t, work, grad):
     """grad_i = sum_k w_k dF_k/dx_i for each feature i; returns sum_k w_k F_k(x) as well."""
     n, K1 = cos_t.shape
@@ -177,7 +177,7 @@ def gradient(w, cos_t, dsin_t, work, grad):
     return contract(w, cos_t, dsin_t, cos_t, mode, work)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def gradient_and_hessian(w, cos_t, dsin_t, d2_t, work, grad, H):
     """grad and Hessian H of sum_k w_k F_k(x) in the features (d2_t: second_derivative_table)."""
     n, K1 = cos_t.shape

@@ -38,7 +38,7 @@ DISC, BOX = 0.0, 1.0
 # ---------------------------------------------------------------------------------------------
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def _set_value(row, sx, sy):
     """g and its gradient (gx, gy) at the stopping point (sx, sy) of one packed keep-out row."""
     two = row[4] >= 0
@@ -64,7 +64,7 @@ def _set_value(row, sx, sy):
     return oy, 0.0, sgy
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def _next_stop(p, v, u, a, dt):
     """Stopping point after one step of constant acceleration u, and d(stopping point)/du."""
     vn = v + u * dt
@@ -72,7 +72,7 @@ def _next_stop(p, v, u, a, dt):
     return stopping_point(pn, vn, a), 0.5 * dt * dt + abs(vn) * dt / a
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def _move(u, ui, uj, Gx, Gy, deficit, lo, hi):
     """u += step * G (G restricted to the inputs not held at a limit in G's direction), then clipped."""
     if (Gx > 0.0 and u[ui] >= hi[ui]) or (Gx < 0.0 and u[ui] <= lo[ui]):
@@ -88,7 +88,7 @@ def _move(u, ui, uj, Gx, Gy, deficit, lo, hi):
         u[uj] = min(max(u[uj] + step * Gy, lo[uj]), hi[uj])
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def project_keep_outs(x, u, rows, dt, lo, hi):
     """One pass: move u (in place, inside [lo, hi]) onto h(x_{k+1}) >= (1 - alpha) h(x_k) for each keep-out row."""
     for s in range(rows.shape[0]):
@@ -112,14 +112,14 @@ def project_keep_outs(x, u, rows, dt, lo, hi):
         _move(u, ui, int(row[6]) if two else -1, gx * dsx, gy * dsy, b - h1, lo, hi)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def _learned_value(x, spec, coef, cos_t, dsin_t, z, dz, work, grad):
     """Value of vol * sum_k coef_k F_k at the features of x, and its gradient in each feature (grad)."""
     basis.tables(x, spec[0], spec[1], spec[2], spec[3], spec[4], z, dz, cos_t, dsin_t)
     return basis.gradient(coef, cos_t, dsin_t, work, grad)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def project_learned(x, u, spec, dt, lo, hi):
     """One pass onto the learned barrier g(s) = max(A(s), tau - B(s)) at the stopping point s (spec[9:11])."""
     avoid = spec[9]

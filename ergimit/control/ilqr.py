@@ -18,7 +18,7 @@ from .kernels import (_dfdx, _h, _rk4, _safe, feedback_rollout_cost, has_safety_
                       update_memory)
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def _ergodic_grad_hess(x, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, work, g, H,
                        V):
     """Add dt * sum_k w_k grad F_k(x) to lx and the positive semidefinite part of dt * sum_k w_k Hess F_k to lxx."""
@@ -33,7 +33,7 @@ def _ergodic_grad_hess(x, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, 
     _add_psd_part(H, feat_idx, lxx, V)
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def _add_psd_part_2(H, feat_idx, lxx):
     """The 2 x 2 case of _add_psd_part in closed form: l1 >= l2 the eigenvalues, v the unit eigenvector of l1."""
     a = H[0, 0]
@@ -67,7 +67,7 @@ def _add_psd_part_2(H, feat_idx, lxx):
     lxx[i1, i1] += p11
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def _add_psd_part(H, feat_idx, lxx, V):
     """lxx[features] += the positive semidefinite part of the symmetric H (H and the scratch V are overwritten)."""
     n = H.shape[0]
@@ -89,9 +89,13 @@ def _add_psd_part(H, feat_idx, lxx, V):
             for q_ in range(p_ + 1, n):
                 if abs(H[p_, q_]) < 1e-300:
                     continue
-                theta = 0.5 * np.arctan2(2.0 * H[p_, q_], H[q_, q_] - H[p_, p_])
-                c = np.cos(theta)
-                s = np.sin(theta)
+                # the rotation with tan(2 theta) = 2 H_pq / (H_qq - H_pp), |theta| <= pi/4, from square roots alone
+                tau = (H[q_, q_] - H[p_, p_]) / (2.0 * H[p_, q_])
+                t = 1.0 / (abs(tau) + np.sqrt(1.0 + tau * tau))
+                if tau < 0.0:
+                    t = -t
+                c = 1.0 / np.sqrt(1.0 + t * t)
+                s = t * c
                 for r in range(n):
                     hp = H[r, p_]
                     hq = H[r, q_]
@@ -116,7 +120,7 @@ def _add_psd_part(H, feat_idx, lxx, V):
             lxx[feat_idx[i], feat_idx[j]] += acc
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def _discrete_jacobians(sys_id, x, u, p, dt, A, B, fx, hm):
     """x_{j+1} ~ A dx + B du for one step dt: second-order expansion I + dt fx + dt^2 fx^2 / 2, (dt + dt^2 fx / 2) h."""
     ns = x.shape[0]
@@ -136,7 +140,7 @@ def _discrete_jacobians(sys_id, x, u, p, dt, A, B, fx, hm):
             B[i, j] = dt * hm[i, j] + 0.5 * dt * dt * acc
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def _solve_spd(M, b, out, Lc, y):
     """out = M^-1 b for a small symmetric positive definite M (Cholesky into the scratch Lc; y: scratch of
     length m); b may have several columns."""
@@ -163,7 +167,7 @@ def _solve_spd(M, b, out, Lc, y):
             out[i, c] = acc / Lc[i, i]
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, mu, alphas, X, Uact, ckp, Jp,
                 J0, have_rollout):
     """One ergodic iLQR step on the plan U (in place; U becomes the limited, refined commands).
@@ -314,7 +318,7 @@ def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, 
     return J0, J0, False
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, U0, lim, spec, q, R, barrier, gamma, beta, lam0, omega,
                     max_backtracks, sac_every, mu, alphas, memory, q_per_horizon, X_out, U_out, eps_out):
     """Receding-horizon ergodic control: SAC's cycle every `sac_every` control steps (0: never), then one iLQR step.

@@ -8,6 +8,7 @@ kernel serves them all.
 import numpy as np
 from numba import njit
 
+from .. import fpmath as fp
 from . import basis, cbf
 from ..systems import (braking_bound, cartpole_dfdx, cartpole_f, cartpole_h, double_integrator_dfdx,
                        double_integrator_f, double_integrator_h)
@@ -15,7 +16,7 @@ from ..systems import (braking_bound, cartpole_dfdx, cartpole_f, cartpole_h, dou
 SYSTEM_IDS = {"cartpole": 0, "double_integrator": 1}
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def _f(sys_id, x, u, p, out):
     if sys_id == 0:
         cartpole_f(x, u, p, out)
@@ -23,7 +24,7 @@ def _f(sys_id, x, u, p, out):
         double_integrator_f(x, u, p, out)
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def _dfdx(sys_id, x, u, p, out):
     if sys_id == 0:
         cartpole_dfdx(x, u, p, out)
@@ -31,7 +32,7 @@ def _dfdx(sys_id, x, u, p, out):
         double_integrator_dfdx(x, u, p, out)
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def _h(sys_id, x, p, out):
     if sys_id == 0:
         cartpole_h(x, p, out)
@@ -39,7 +40,7 @@ def _h(sys_id, x, p, out):
         double_integrator_h(x, p, out)
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def _rk4(sys_id, x, u, p, dt, out, k1, k2, k3, k4, tmp):
     n = x.shape[0]
     _f(sys_id, x, u, p, k1)
@@ -61,7 +62,7 @@ def _rk4(sys_id, x, u, p, dt, out, k1, k2, k3, k4, tmp):
 # ---------------------------------------------------------------------------------------------
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def _limit(x, u, lim, dt, out):
     """Clip the command u into the limits at state x; lim rows: [pos_idx, vel_idx, lo, hi, vmax, amax, alpha].
 
@@ -96,7 +97,7 @@ def _limit(x, u, lim, dt, out):
         out[i] = v
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def _safe(x, u, lim, spec, has_sets, dt, out):
     """The command that is applied: u within the limits, then (has_sets: the spec declares keep-outs or
     learned avoid sets, spec[8:11], see ergimit.control.cbf) projected onto their barrier conditions."""
@@ -125,7 +126,7 @@ def has_safety_sets(spec):
 # ---------------------------------------------------------------------------------------------
 
 
-@njit(cache=True, fastmath=True, inline="always")
+@njit(cache=True, inline="always")
 def _running_cost(x, u, R, bar_idx, bar_lo, bar_hi, bar_w):
     c = 0.0
     for i in range(u.shape[0]):
@@ -139,7 +140,7 @@ def _running_cost(x, u, R, bar_idx, bar_lo, bar_hi, bar_w):
     return c
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, start, X, Uact,
                  ck_prefix, J_prefix):
     """Simulate the horizon from X[start] under the (limited) plan U; return J = q eps + int (u'Ru/2 + barrier).
@@ -152,7 +153,7 @@ def rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, sta
                                  ck_prefix, J_prefix, X, np.zeros((0, m)), np.zeros((0, m, X.shape[1])), 0.0)
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def feedback_rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, start, X, Uact,
                           ck_prefix, J_prefix, Xref, kff, Kfb, alpha):
     """rollout_cost under the commands u_j = U_j + alpha kff_j + Kfb_j (x_j - Xref_j) (iLQR's forward pass);
@@ -209,7 +210,7 @@ def feedback_rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, bar
     return q * eps + J_prefix[N]
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def adjoint(sys_id, p, X, Uact, dt, spec, ck, t_past, q, barrier, rho):
     """Backward Euler sweep of rho_dot = -dl/dx - (df/dx)^T rho, rho(T) = 0; ck is the full-window average.
 
@@ -264,7 +265,7 @@ def adjoint(sys_id, p, X, Uact, dt, spec, ck, t_past, q, barrier, rho):
             rho[j - 1, i] = rho[j, i] + dt * acc
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def update_memory(x, spec, c_past, t_past, dt):
     """c_past <- (c_past t + F_k(x) dt) / (t + dt): the trajectory so far, one more sample."""
     inv_hd = spec[4]
@@ -283,7 +284,7 @@ def update_memory(x, spec, c_past, t_past, dt):
         c_past[r] /= t_past + dt
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def sac_plan(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, gamma, beta, lam0, omega,
              max_backtracks, X, Uact, ckp, Jp):
     """One SAC cycle: improve the nominal plan U in place by at most one action; returns (J1, J, accepted).
@@ -335,7 +336,7 @@ def sac_plan(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, gam
             norm += u2[i] * u2[i]
         if dJ >= 0.0:
             continue
-        crit = np.sqrt(norm) + dJ + (j * dt) ** beta
+        crit = np.sqrt(norm) + dJ + fp.power(j * dt, beta)
         if crit < best:
             best = crit
             best_j = j
@@ -378,7 +379,7 @@ def sac_plan(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, gam
     return J1, J1, False
 
 
-@njit(cache=True, fastmath=True)
+@njit(cache=True)
 def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, replan_every, U0, lim, spec, q, R, barrier, gamma,
                     beta, lam0, omega, max_backtracks, memory, q_per_horizon, X_out, U_out, eps_out):
     """Receding-horizon ergodic SAC on the true plant for n_steps control steps of dt.

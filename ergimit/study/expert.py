@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 from numba import njit
-from scipy.linalg import expm, solve_discrete_are
 
+from .. import fpmath as fp
 from ..systems import CartPole, load_plant
 from .format import DEFAULT_PROTOCOL, write_participants, write_study_yaml, write_trials
 from .operator import energy, plant_limits, quantize, record_step, run_operator, safe_command, wrap
@@ -40,14 +40,52 @@ EXPERT_PROTOCOL = {**DEFAULT_PROTOCOL, "sets": 1, "attempts_per_set": 6}
 
 
 def lqr_gains(plant: CartPole, q=LQR_Q, r=LQR_R) -> np.ndarray:
-    """Discrete LQR gain K (u = -K [theta, theta_dot, x, x_dot]) of the linearisation about upright."""
+    """Discrete LQR gain K (u = -K [theta, theta_dot, x, x_dot]) of the linearisation about upright.
+
+    Zero-order-hold discretisation by the exponential's Taylor series and the Riccati equation by
+    value iteration, both in compiled loops of a fixed order: LAPACK's Schur-based solvers give
+    CPU-dependent last bits, and the expert's closed loop would carry them into every demonstration.
+    """
     a, b, inv_l = plant.params
     cont = np.zeros((5, 5))
     cont[0, 1], cont[1, 0], cont[1, 1], cont[1, 4], cont[2, 3], cont[3, 4] = 1.0, a, -b, -inv_l, 1.0, 1.0
-    disc = expm(cont / plant.sample_rate)
-    ad, bd = disc[:4, :4], disc[:4, 4:]
-    p = solve_discrete_are(ad, bd, np.diag(q), np.array([[r]]))
-    return np.linalg.solve(r + bd.T @ p @ bd, bd.T @ p @ ad).ravel()
+    return _lqr_gains(cont / plant.sample_rate, np.asarray(q, float), float(r))
+
+
+@njit(cache=True)
+def _lqr_gains(cont_dt, q, r):
+    """exp(cont_dt) by its Taylor series (||cont_dt|| << 1 at the recording rate), then the Riccati recursion
+    iterated to its fixed point (exactly: until P repeats bit for bit); K = (r + B'PB)^-1 B'PA for one input."""
+    m = cont_dt.shape[0]
+    disc = np.eye(m)
+    term = np.eye(m)
+    for k in range(1, 30):
+        term = fp.matmul(term, cont_dt) / k
+        disc = disc + term
+    n = m - 1
+    ad = disc[:n, :n].copy()
+    bd = disc[:n, n:].copy()
+    p = np.diag(q)
+    gain = np.zeros(n)
+    for _ in range(100000):
+        pb = fp.matmul(p, bd)
+        s = r + fp.matmul(bd.T.copy(), pb)[0, 0]
+        gain = fp.matmul(bd.T.copy(), fp.matmul(p, ad))[0] / s
+        closed = ad.copy()   # A - B K, and P = Q + (A - BK)' P (A - BK) + K' r K (the stable Joseph form)
+        for i in range(n):
+            for j in range(n):
+                closed[i, j] -= bd[i, 0] * gain[j]
+        p_new = fp.matmul(closed.T.copy(), fp.matmul(p, closed))
+        change = 0.0
+        for i in range(n):
+            p_new[i, i] += q[i]
+            for j in range(n):
+                p_new[i, j] += r * gain[i] * gain[j]
+                change = max(change, abs(p_new[i, j] - p[i, j]))
+        p = p_new
+        if change == 0.0:
+            break
+    return gain
 
 
 @njit(cache=True)
@@ -71,7 +109,7 @@ def expert_attempt(x0, plant, limits, gains, swing, edge, states, commands):
         if balancing:
             u = -(gains[0] * th + gains[1] * thd + gains[2] * xc + gains[3] * vc)
         else:
-            phase = 1.0 if thd * np.cos(th) >= 0.0 else -1.0
+            phase = 1.0 if thd * fp.cos(th) >= 0.0 else -1.0
             u = -accel * min(max(-k_e * e, -1.0), 1.0) * phase - cx * xc - cv * vc
         u = quantize(safe_command(u, xc, vc, limits, edge[0], edge[1]))
         commands[i] = u

@@ -14,6 +14,7 @@ from dataclasses import astuple, dataclass, fields
 import numpy as np
 from numba import njit
 
+from .. import fpmath as fp
 from ..systems import CartPole, braking_bound, cartpole_rk4
 
 RECORD_DECIMALS = 6  # states and commands are carried (and written) to 1e-6: the files are the loop
@@ -89,7 +90,7 @@ def record_step(states, i, u, plant, dt, u_arr):
 @njit(cache=True)
 def energy(theta, theta_dot, w0sq):
     """Pendulum energy scaled to -1 hanging at rest and 0 upright at rest (w0sq = g / l)."""
-    return (0.5 * theta_dot * theta_dot + w0sq * (np.cos(theta) - 1.0)) / (2.0 * w0sq)
+    return (0.5 * theta_dot * theta_dot + w0sq * (fp.cos(theta) - 1.0)) / (2.0 * w0sq)
 
 
 @njit(cache=True)
@@ -153,7 +154,7 @@ def operator_attempt(x0, plant, limits, op, noise, aims, states, commands, balan
                 n_aim = (n_aim + 1) % aims.shape[0]
                 aim = op[_AIM_MEAN] + op[_AIM_SD] * aims[n_aim]
             drive = min(max(op[_PUMP_GAIN] * (aim - energy(th, thd, w0sq)), -1.0), 1.0)
-            wanted = (-op[_PUMP_ACCEL] * drive * np.tanh(thd * np.cos(th) / 0.5)
+            wanted = (-op[_PUMP_ACCEL] * drive * fp.tanh(thd * fp.cos(th) / 0.5)
                       - op[_CENTER_X] * xc - op[_CENTER_V] * vc)
         balancing_out[i] = balancing
         last_thd = thd

@@ -21,6 +21,7 @@ from typing import Iterator
 import numpy as np
 import pandas as pd
 
+from .. import fpmath as fp
 from ..errors import InputError
 from ..systems import CartPole, load_plant
 from .format import DEFAULT_PROTOCOL, TRIAL_COLUMNS, subject_ids, write_participants, write_study_yaml, write_trials
@@ -77,7 +78,7 @@ class Participant:
 
     def skill(self, practice: int) -> float:
         """Skill after `practice` earlier attempts: s_end - (s_end - s_start) exp(-practice / learning_attempts)."""
-        return self.skill_end - (self.skill_end - self.skill_start) * np.exp(-practice / self.learning_attempts)
+        return self.skill_end - (self.skill_end - self.skill_start) * fp.exp(-practice / self.learning_attempts)
 
     def operator(self, practice: int, plant: CartPole, population: Population = Population()) -> Operator:
         """The closed-loop operator of this participant after `practice` earlier attempts."""
@@ -95,7 +96,7 @@ class Participant:
             center_x=population.center_x, center_v=population.center_v,
             catch_theta=at(population.catch_theta), catch_theta_dot=at(population.catch_theta_dot),
             fall_theta=at(population.fall_theta),
-            kp=kp * np.exp((1.0 - s) * self.kp_error), kd=kd * np.exp((1.0 - s) * self.kd_error),
+            kp=kp * fp.exp((1.0 - s) * self.kp_error), kd=kd * fp.exp((1.0 - s) * self.kd_error),
             kx=kx, kv=kv,
             edge_margin=population.edge_margin, brake_accel=population.brake_accel,
             anticipation=at(population.anticipation))
@@ -117,7 +118,7 @@ def draw_population(n_subjects: int, seed: int, population: Population = Populat
         traits = dict(
             delay=rng.uniform(*population.delay), refractory=rng.uniform(*population.refractory),
             noise_cv=rng.uniform(*population.noise_cv), skill_start=start, skill_end=end,
-            learning_attempts=median * np.exp(sigma * rng.standard_normal()),
+            learning_attempts=median * fp.exp(sigma * rng.standard_normal()),
             kp_error=population.gain_error * rng.standard_normal(),
             kd_error=population.gain_error * rng.standard_normal())
         out.append(Participant(subject, **{k: round(float(v), PARTICIPANT_DECIMALS) for k, v in traits.items()}))
