@@ -20,9 +20,9 @@ USER_COMMANDS = {
     "validate": ("ergimit.commands.validate", "check a raw study folder (study.yaml, participants.csv, trials/)"),
     "import-ros": ("ergimit.commands.import_ros", "import the lab's rostopic-echo CSV recordings into a study folder"),
     "export": ("ergimit.commands.export", "write a study's attempts as the trajectory CSVs that learn takes"),
+    "verify": ("ergimit.commands.verify", "check a finished run's tables against the published run's checksums"),
     "record": ("ergimit.commands.record", "drive the cart-pole yourself through the study protocol (or an arm task) and record it"),
     "replay": ("ergimit.commands.replay", "animate a recorded attempt (and a reconstruction) in a window, or write a GIF/MP4"),
-    "verify": ("ergimit.commands.verify", "check a finished run's tables against the published run's checksums"),
 }
 
 # The pipeline's steps (the Snakefile runs them; each also works alone).
