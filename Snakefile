@@ -37,7 +37,9 @@ rule cartpole_all:
     input:
         f"{R}/metrics.csv",
         f"{R}/stats/comparisons.csv",
-        multiext(f"{R}/stats/", "equivalence.csv", "bootstrap.csv", "mixed_model.csv", "power.csv", "learning.csv"),
+        multiext(f"{R}/stats/", "noninferiority.csv", "bootstrap.csv", "mixed_model.csv", "power.csv", "learning.csv",
+                 "runs.csv", "densities.csv"),
+        list(REPLICATE_TABLES.values()),
         multiext(f"{R}/figures/fig", "2.png", "3.png", "4.png"),
         f"{R}/summary.md",
         f"{R}/report/index.html",

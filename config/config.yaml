@@ -34,11 +34,13 @@ learning:
 reconstruction:        # ergodic SAC from the hanging start
   duration: 30.0       # s
   seeds: [0, 1, 2]
+  replicate_seeds: [3, 4, 5]   # the replicate: other perturbed starts, every verdict again (null: none)
   sac: {}              # overrides of ergimit.control.sac.SACConfig, e.g. {q: 1.0e5, horizon: 2.0}
 
 stats:                 # the statistics beside the paper's paired tests (docs/method.md §6)
-  alpha: 0.05          # significance level of the family (TOST, power and sensitivity)
-  equivalence_margin: 0.2   # TOST of "comparable" (posonly vs demos): +- this share of the demos' mean
+  alpha: 0.05          # level of every test (the Holm family, non-inferiority, power and sensitivity)
+  noninferiority_margin: 0.2   # "at least as good"/"comparable": this share of what the reference achieves
+                               # over the failed attempts (docs/method.md 6.3)
   bootstrap: {resamples: 9999, confidence: 0.95, seed: 2021}   # BCa CIs of the paired mean differences
   power: 0.8           # target power of the sensitivity table
 

@@ -1,5 +1,5 @@
 # A small study for CI and a first look (3 subjects, the full 3 x 30 attempts, 15 s attempts and
-# reconstructions, 2 seeds):
+# reconstructions, 2 seeds and a replicate of 2 other seeds):
 #   snakemake --cores 2 --configfile config/small.yaml
 # Keys not given here come from config/config.yaml. The small study is too small to test the paper's
 # claims; it exercises every rule and regenerates every figure in a minute or two.
@@ -13,6 +13,7 @@ simulation:
 reconstruction:
   duration: 15.0
   seeds: [0, 1]
+  replicate_seeds: [2, 3]
 figures:
   example_subject: S02
 arm:

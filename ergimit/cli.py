@@ -33,8 +33,9 @@ PIPELINE_STEPS = {
     "learn-subject": ("ergimit.commands.learn_subject", "learn all of a subject's task definitions from its selection.csv"),
     "reconstruct-subject": ("ergimit.commands.reconstruct_subject", "reconstruct a subject's task definitions for every seed"),
     "metrics": ("ergimit.commands.metrics", "evaluate every demo and reconstruction into metrics.csv"),
-    "stats": ("ergimit.commands.stats", "the study's paired comparisons (comparisons.csv) from metrics.csv"),
-    "stats-review": ("ergimit.commands.stats_review", "equivalence, bootstrap CIs, mixed model and power tables"),
+    "stats": ("ergimit.commands.stats", "the paired comparisons and non-inferiority tests of the paper's claims"),
+    "stats-review": ("ergimit.commands.stats_review", "bootstrap CIs, mixed model and power tables"),
+    "run-stats": ("ergimit.commands.run_stats", "each reconstruction's stays and spin, each definition's density"),
     "stats-learning": ("ergimit.commands.stats_learning", "success by set and its contrasts (learning.csv)"),
     "figures": ("ergimit.commands.figures", "the paper's Figs. 2-4 from the pipeline's results (PNG and PDF)"),
     "subject-figures": ("ergimit.commands.subject_figures", "a subject's demos and definitions figures"),
@@ -71,10 +72,12 @@ EXAMPLES = {
     "metrics": "python -m ergimit metrics --selection S01/selection.csv --reconstructions S01/reconstructions/posneg "
                "--study results/study --out S01/metrics.csv",
     "stats": "python -m ergimit stats metrics.csv --validated validated.json --out-comparisons comparisons.csv "
-             "--out-subjects subjects.csv",
+             "--out-subjects subjects.csv --out-noninferiority noninferiority.csv",
     "stats-review": "python -m ergimit stats-review metrics.csv --validated validated.json "
-                    "--out-equivalence equivalence.csv --out-bootstrap bootstrap.csv --out-mixed mixed_model.csv "
-                    "--out-power power.csv",
+                    "--out-bootstrap bootstrap.csv --out-mixed mixed_model.csv --out-power power.csv",
+    "run-stats": "python -m ergimit run-stats --definitions definitions/S01/posneg.json --reconstructions "
+                 "reconstructions/S01 --study results/study --theta-dot-max 15 --out-runs runs.csv "
+                 "--out-densities densities.csv",
     "stats-learning": "python -m ergimit stats-learning results/study --validated validated.json "
                       "--out-attempts attempts.csv --out-learning learning.csv",
     "figures": "python -m ergimit figures --study results/study --expert-definition expert.json "
@@ -89,8 +92,8 @@ EXAMPLES = {
                     "--summary summary.md --study results/study --out index.html",
     "sweep-summary": "python -m ergimit sweep-summary --table sweep.tsv --metrics a/metrics.csv b/metrics.csv "
                      "--out-csv sweep.csv --out-figure sweep.png",
-    "summarize": "python -m ergimit summarize --comparisons comparisons.csv --values subjects.csv "
-                 "--expert-reconstructions expert/ --validated validated.json --study results/study "
+    "summarize": "python -m ergimit summarize --comparisons comparisons.csv --noninferiority noninferiority.csv "
+                 "--values subjects.csv --runs runs.csv --densities densities.csv --validated validated.json "
                  "--duration 30 --out summary.md",
     "arm-demos": "python -m ergimit arm-demos --task reaching --seed 0 --out arm/reaching/demos",
     "arm-teleop": "python -m ergimit arm-teleop --task reaching --out demo.csv",

@@ -22,6 +22,13 @@ from .scores import visited_cells
 from .tasks import CleaningTask, get_task
 
 TRACKING_OK_MM = 5.0    # "within a few millimetres"
+ALPHA = 0.05            # level of the one-sided tests of the cleaning claims
+FEW_CONTACTS = 0.1      # "very few object collisions": contact in at most this share of the runs
+# the cleaning claims tested run against run (run r starts alike for every definition): (a, b, measure)
+ARM_TESTS = (("posneg", "posonly", "score"), ("posneg", "negonly", "score"), ("posneg", "negonly", "coverage"))
+ARM_TEST_COLUMNS = ("task", "a", "b", "measure", "alternative", "n_pairs", "n_nonzero", "median_a", "median_b",
+                    "mean_a", "mean_b", "a_higher", "ties", "b_higher", "contact_a", "contact_b", "runs_a", "runs_b",
+                    "wilcoxon_W", "p", "min_p", "alpha", "note")
 EARLY_S = 3.0           # entering the zone this soon after the start happens on the plan's first move from rest
 COVERAGE_GOAL = 0.9
 
@@ -135,6 +142,97 @@ def _verdict(safe: bool, covers: bool) -> str:
     return "met" if safe and covers else "partly met" if safe else "not met"
 
 
+def paired_one_sided(a, b) -> dict:
+    """One-sided Wilcoxon signed-rank test of a > b on paired runs (scipy, exact where it can be; zero
+    differences dropped) and the smallest p that many non-zero pairs can give at all (1 / 2^n)."""
+    from scipy import stats
+
+    d = np.asarray(a, float) - np.asarray(b, float)
+    nonzero = d[d != 0]
+    out = {"n_pairs": int(d.size), "n_nonzero": int(nonzero.size), "a_higher": int((d > 0).sum()),
+           "ties": int((d == 0).sum()), "b_higher": int((d < 0).sum()), "wilcoxon_W": np.nan, "p": np.nan,
+           "min_p": 0.5 ** nonzero.size if nonzero.size else np.nan, "note": ""}
+    if nonzero.size == 0:
+        out["note"] = "every pair is tied: no test"
+        return out
+    res = stats.wilcoxon(nonzero, alternative="greater", zero_method="wilcox")
+    out.update(wilcoxon_W=float(res.statistic), p=float(res.pvalue))
+    if out["min_p"] >= ALPHA:
+        out["note"] = f"{nonzero.size} untied pairs: the smallest attainable p is {out['min_p']:.3g}, not below {ALPHA:g}"
+    return out
+
+
+def test_table(by_task: dict) -> pd.DataFrame:
+    """ARM_TEST_COLUMNS: the cleaning claims' one-sided paired tests (empty without a cleaning batch)."""
+    rows = []
+    if "cleaning" in by_task:
+        b, _ = by_task["cleaning"]
+        runs = b["runs"]
+        for a, other, measure in ARM_TESTS:
+            wide = runs.pivot(index="run", columns="definition", values=measure)[[a, other]].dropna()
+            hit = runs.groupby("definition")["collided"]
+            # coverage: the claim is that b's (negonly's) is lower, i.e. a's (posneg's) higher
+            rows.append({"task": "cleaning", "a": a, "b": other, "measure": measure, "alternative": f"{a} > {other}",
+                         "median_a": float(wide[a].median()), "median_b": float(wide[other].median()),
+                         "mean_a": float(wide[a].mean()), "mean_b": float(wide[other].mean()),
+                         "contact_a": int(hit.sum()[a]), "contact_b": int(hit.sum()[other]),
+                         "runs_a": int(hit.size()[a]), "runs_b": int(hit.size()[other]), "alpha": ALPHA,
+                         **paired_one_sided(wide[a], wide[other])})
+    return pd.DataFrame(rows, columns=list(ARM_TEST_COLUMNS))
+
+
+def outperforms_verdict(tests: list[dict]) -> str:
+    """"a significantly outperforms each b": met if every one-sided p < ALPHA; not testable if some test cannot
+    reach ALPHA at all; partly met if a's median or mean is above every b's; else not met."""
+    if any(not np.isfinite(t["p"]) or t["min_p"] >= ALPHA for t in tests):
+        return "not testable"
+    if all(t["p"] < ALPHA for t in tests):
+        return "met"
+    above = all(t["median_a"] > t["median_b"] or (t["median_a"] == t["median_b"] and t["mean_a"] > t["mean_b"])
+                for t in tests)
+    return "partly met" if above else "not met"
+
+
+def low_coverage_verdict(test: dict) -> str:
+    """negonly "very few object collisions but the overall workspace coverage is low": very few = contact in at
+    most FEW_CONTACTS of its runs; low = below posneg's (one-sided paired test, p < ALPHA). met if both;
+    not testable if the coverage test cannot reach ALPHA and contacts are few; partly met if one part holds or
+    the coverage is lower without significance; else not met."""
+    few = test["contact_b"] <= FEW_CONTACTS * test["runs_b"]
+    testable = np.isfinite(test["p"]) and test["min_p"] < ALPHA
+    low = testable and test["p"] < ALPHA
+    lower = test["median_b"] < test["median_a"] or (test["median_b"] == test["median_a"]
+                                                    and test["mean_b"] < test["mean_a"])
+    if few and low:
+        return "met"
+    if few and not testable:
+        return "not testable"
+    return "partly met" if (few or low or lower) else "not met"
+
+
+def _test_checks(tests: pd.DataFrame) -> list[str]:
+    """The two claims of the cleaning paragraph tested run against run, with their numbers (stats/arm_tests.csv)."""
+    if tests.empty:
+        return []
+    rows = {(r["b"], r["measure"]): r for r in tests.to_dict("records")}
+    score = [rows[("posonly", "score")], rows[("negonly", "score")]]
+
+    def p(r):
+        return "n/a" if not np.isfinite(r["p"]) else f"{r['p']:.3g}"
+    lines = [f"- cleaning, posneg significantly outperforms posonly and negonly (one-sided paired Wilcoxon over the "
+             f"{score[0]['n_pairs']} shared starts, each p < {ALPHA:g}): **{outperforms_verdict(score)}** ("
+             + "; ".join(f"vs {r['b']}: median score {r['median_a']:.2f} vs {r['median_b']:.2f}, posneg higher in "
+                         f"{r['a_higher']}, tied {r['ties']}, lower {r['b_higher']}, p = {p(r)}" for r in score)
+             + ")."]
+    c = rows[("negonly", "coverage")]
+    lines.append(f"- cleaning, negonly very few contacts (at most {FEW_CONTACTS:.0%} of runs) but low coverage (below "
+                 f"posneg's, one-sided paired Wilcoxon p < {ALPHA:g}): **{low_coverage_verdict(c)}** (contact "
+                 f"{c['contact_b']}/{c['runs_b']} runs; median coverage negonly {c['median_b']:.2f}, posneg "
+                 f"{c['median_a']:.2f}, negonly lower in {c['a_higher']}, tied {c['ties']}, higher {c['b_higher']}, "
+                 f"p = {p(c)}).")
+    return lines
+
+
 def _safe_check(t: pd.DataFrame, task: str) -> list[str]:
     """posneg+safe: no contact in any run (and, cleaning, median score >= COVERAGE_GOAL)."""
     if SAFE not in t.index:
@@ -163,6 +261,7 @@ def _checks(by_task: dict) -> tuple[list[str], list[str]]:
         if not ok:
             notes.append(_cleaning_note(b, t))
         lines += _safe_check(t, "cleaning")
+        lines += _test_checks(test_table(by_task))
     if "reaching" in by_task:
         b, t = by_task["reaching"]
         po, pn = t.loc["posonly"], t.loc["posneg"]

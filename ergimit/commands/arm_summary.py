@@ -2,7 +2,8 @@
 
     python -m ergimit arm-summary results/arm/reaching results/arm/cleaning --out-dir results/arm
 
-Writes OUT/metrics.csv (task,definition,run,score,collided), OUT/tracking.csv and OUT/summary.md.
+Writes OUT/metrics.csv (task,definition,run,score,collided), OUT/tracking.csv and OUT/summary.md; with
+--out-tests, the one-sided paired tests of the cleaning claims (ergimit.arm.summary.ARM_TEST_COLUMNS).
 """
 
 from __future__ import annotations
@@ -14,10 +15,12 @@ from pathlib import Path
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("batches", nargs="+", type=Path, metavar="BATCH", help="batch folders written by arm-run")
     parser.add_argument("--out-dir", required=True, type=Path, help="where metrics.csv, tracking.csv, summary.md go")
+    parser.add_argument("--out-tests", type=Path, default=None, metavar="arm_tests.csv",
+                        help="the cleaning claims' one-sided paired tests (results/stats/arm_tests.csv)")
 
 
 def run(args) -> int:
-    from ..arm.summary import merged_tables, read_batch, summary_text
+    from ..arm.summary import _per_definition, merged_tables, read_batch, summary_text, test_table
     from ..stats import format_table
     from ..trajectories import atomic_write_text
 
@@ -26,5 +29,8 @@ def run(args) -> int:
     atomic_write_text(args.out_dir / "metrics.csv", format_table(metrics))
     atomic_write_text(args.out_dir / "tracking.csv", format_table(tracking))
     atomic_write_text(args.out_dir / "summary.md", summary_text(batches))
+    if args.out_tests:
+        tests = test_table({b["task"].name: (b, _per_definition(b)) for b in batches})
+        atomic_write_text(args.out_tests, format_table(tests))
     print(f"wrote {args.out_dir}/metrics.csv, tracking.csv and summary.md ({len(metrics)} runs)")
     return 0

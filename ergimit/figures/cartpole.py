@@ -284,8 +284,8 @@ def _brackets(ax, table, groups, data) -> None:
 def _test_label(row) -> str:
     if not np.isfinite(row.t):
         return f"n = {row.n_pairs}: {row.note or 'no test'}"
-    return (f"t({row.df:.0f}) = {row.t:.2f}, p_Holm = {_p(row.p_holm)}, "
-            f"$d_z$ = {row.cohen_dz:.2f}")
+    test = "Wilcoxon" if getattr(row, "lead", "t") == "wilcoxon" else f"t({row.df:.0f}) = {row.t:.2f}"
+    return f"{test}, p_Holm = {_p(row.p_holm)}, $d_z$ = {row.cohen_dz:.2f}"
 
 
 def _p(p: float) -> str:

@@ -225,9 +225,9 @@ MAX_INLINE_ROWS = 60   # longer tables (e.g. every attempt) are linked, not inli
 COLUMNS_PER_TABLE = 7  # a wider table is shown in groups of this many columns beside its keys
 
 STATS_TITLES = {"comparisons": ("The paired comparisons",
-                                "Each comparison a vs b over the subjects that have both: paired t test, Holm-adjusted "
-                                "over the table, Cohen's d_z, Wilcoxon signed-rank test with its rank-biserial r, and "
-                                "the Welch t (for comparison with the paper's printed figures)."),
+                                "Each comparison a vs b over the subjects that have both: paired t test with Cohen's "
+                                "d_z and BF10, Shapiro-Wilk of the differences, Wilcoxon signed-rank test with its "
+                                "rank-biserial r, the lead test's p Holm-adjusted over the paper's six tests."),
                 "subjects": ("Per-subject values",
                              "Each subject's mean over its positive demos and over the seeds of each definition's "
                              "reconstructions, for both outcomes.")}
@@ -242,10 +242,17 @@ def csv_table(path: str | Path, docs: dict, out_dir: str | Path | None = None) -
     frame = pd.read_csv(path, keep_default_na=False, na_values=[""])
     title, caption, columns = docs.get(path.stem) or (STATS_TITLES.get(path.stem, (path.stem, ""))[0],
                                                       STATS_TITLES.get(path.stem, ("", ""))[1], {})
+    replicate = path.parent.name == "replicate"   # stats/replicate/: the same table of the replicate
+    if replicate:
+        title = f"Replicate (other perturbed starts): {title[0].lower()}{title[1:]}"
+        caption = "The same table computed on the replicate: the same definitions reconstructed from other starts."
+        columns = {}   # described with the study's table
 
     def cell(v):
         return esc(v) if isinstance(v, str) else number(v)
-    out = [f'<h3 id="stats-{esc(path.stem)}">{esc(title)} <span class="muted">({esc(path.name)})</span></h3>']
+    name = f"replicate/{path.name}" if replicate else path.name
+    out = [f'<h3 id="stats-{"replicate-" if replicate else ""}{esc(path.stem)}">{esc(title)} '
+           f'<span class="muted">({esc(name)})</span></h3>']
     if caption:
         out.append(f"<p>{esc(caption)}</p>")
     if frame.shape[0] > MAX_INLINE_ROWS:
@@ -292,7 +299,8 @@ FIG_CAPTIONS = {
              "Each subject's mean over its positive demos and over seeds of its posonly and posneg reconstructions "
              "(grey lines join a subject; black diamonds: means with 95 % CIs). Green lines: dotted, the mean of the "
              "expert's demos; dashed, the reconstruction of the expert's task definition (two different numbers). "
-             "Brackets: paired t, Holm-adjusted p and d_z."),
+             "Brackets: the lead test (paired t, or Wilcoxon where the differences are not normal), its p "
+             "Holm-adjusted over the paper's six tests, and d_z."),
     "fig2": ("Fig. 2: the expert's task definition",
              "The definition learned from the three expert demos as a density over (θ, θ̇), its reconstruction from "
              "the hanging start as dots, and the reconstruction's θ, θ̇ and cart position over time with the "

@@ -3,11 +3,14 @@
 Per subject and outcome, "demos" is the mean over the subject's selected positive demonstrations (the
 best attempts it was learned from) and a definition's value is the mean over its reconstruction seeds.
 Each comparison a vs b pairs subjects that have both values and reports the paired t (df, two-sided p,
-mean difference a - b with its 95 % CI, Cohen's d_z = mean(d) / sd(d)), the Wilcoxon signed-rank test
-(zeros dropped) with the matched-pairs rank-biserial r = (R+ - R-) / (R+ + R-), the Holm-adjusted paired
-p over the whole table (the family), and the Welch t on the two unpaired samples, which is how the paper's
-printed figures read (docs/method.md §6.2). Degenerate input (fewer than 2 pairs, zero variance) gives NaN
-and a note, never an exception. scipy and statsmodels do every distribution.
+mean difference a - b with its 95 % CI, Cohen's d_z = mean(d) / sd(d)) with its JZS Bayes factor BF10, the
+Shapiro-Wilk test of the differences, the Wilcoxon signed-rank test (zeros dropped) with the matched-pairs
+rank-biserial r = (R+ - R-) / (R+ + R-), which of the two tests leads (LEAD_RULE), and the lead test's p
+Holm-adjusted over the paper's six tests (PAPER_FAMILY; negonly vs demos is not a claim of the paper and is
+reported outside the family). The Welch t on the two unpaired samples is kept for reference only: the
+paper's printed "F" values do not read as any one statistic (docs/method.md §6.2). Degenerate input (fewer
+than 2 pairs, zero variance) gives NaN and a note, never an exception. scipy and statsmodels do every
+distribution.
 """
 
 from __future__ import annotations
@@ -21,18 +24,26 @@ import pandas as pd
 from scipy import stats
 from statsmodels.stats.multitest import multipletests
 
+from .bayes import jzs_bf10
+
 # outcome -> +1 if higher is better, -1 if lower is better
 OUTCOMES = {"success_time_s": +1, "ergodic_metric": -1}
 GROUPS = {"demos": "demo_pos", "demo_neg": "demo_neg", "posonly": "posonly", "negonly": "negonly",
           "posneg": "posneg", "expert": "expert"}   # per-subject value -> metrics.csv source
 COMPARISONS = (("posonly_vs_demos", "posonly", "demos"), ("posneg_vs_demos", "posneg", "demos"),
                ("posneg_vs_posonly", "posneg", "posonly"), ("negonly_vs_demos", "negonly", "demos"))
-TEST_FIELDS = ("n_pairs", "mean_a", "mean_b", "mean_diff", "ci_low", "ci_high", "t", "df", "p", "cohen_dz",
-               "wilcoxon_W", "wilcoxon_p", "rank_biserial_r", "welch_t", "welch_df", "welch_p")
-COMPARISON_COLUMNS = ("comparison", "outcome", "better", "a", "b", "n_subjects", "n_excluded", "excluded",
+# the paper's six t tests (§V.A-B): the Holm family; negonly vs demos is descriptive
+PAPER_FAMILY = ("posonly_vs_demos", "posneg_vs_demos", "posneg_vs_posonly")
+SHAPIRO_ALPHA = 0.05
+LEAD_RULE = (f"the Wilcoxon signed-rank test leads where Shapiro-Wilk rejects normal differences (p < {SHAPIRO_ALPHA:g}); "
+             "otherwise the paired t leads")
+TEST_FIELDS = ("n_pairs", "mean_a", "mean_b", "mean_diff", "ci_low", "ci_high", "t", "df", "p", "cohen_dz", "bf10",
+               "shapiro_W", "shapiro_p", "wilcoxon_W", "wilcoxon_p", "rank_biserial_r", "lead", "p_lead",
+               "welch_t", "welch_df", "welch_p")
+COMPARISON_COLUMNS = ("comparison", "outcome", "better", "a", "b", "family", "n_subjects", "n_excluded", "excluded",
                       "n_pairs", "mean_a", "mean_b", "mean_diff", "ci_low", "ci_high", "t", "df", "p", "cohen_dz",
-                      "wilcoxon_W", "wilcoxon_p", "rank_biserial_r", "p_holm", "welch_t", "welch_df", "welch_p",
-                      "note")
+                      "bf10", "shapiro_W", "shapiro_p", "wilcoxon_W", "wilcoxon_p", "rank_biserial_r", "lead", "p_lead",
+                      "p_holm", "welch_t", "welch_df", "welch_p", "note")
 VALUE_COLUMNS = ("subject", "outcome") + tuple(GROUPS)
 
 
@@ -55,7 +66,7 @@ def paired_test(a, b) -> dict:
     d = a - b
     n = int(d.size)
     out = dict.fromkeys(TEST_FIELDS, np.nan)
-    out["n_pairs"] = n
+    out.update(n_pairs=n, lead="")
     notes = []
     if n:
         out.update(mean_a=a.mean(), mean_b=b.mean(), mean_diff=d.mean())
@@ -70,7 +81,12 @@ def paired_test(a, b) -> dict:
             res = stats.ttest_rel(a, b)
             ci = res.confidence_interval(0.95)
             out.update(t=res.statistic, df=float(res.df), p=res.pvalue, ci_low=ci.low, ci_high=ci.high,
-                       cohen_dz=d.mean() / d.std(ddof=1))
+                       cohen_dz=d.mean() / d.std(ddof=1), bf10=jzs_bf10(float(res.statistic), n))
+            if n >= 3:
+                sw = stats.shapiro(d)
+                out.update(shapiro_W=float(sw.statistic), shapiro_p=float(sw.pvalue))
+            else:
+                notes.append("fewer than 3 pairs: no Shapiro-Wilk test")
         nonzero = d[d != 0]
         if nonzero.size == 0:
             notes.append("all differences are zero: no Wilcoxon test")
@@ -84,12 +100,20 @@ def paired_test(a, b) -> dict:
         else:
             welch = stats.ttest_ind(a, b, equal_var=False)
             out.update(welch_t=welch.statistic, welch_df=welch.df, welch_p=welch.pvalue)
+    out["lead"] = lead_test(out["shapiro_p"])
+    out["p_lead"] = out["wilcoxon_p"] if out["lead"] == "wilcoxon" else out["p"]
     out["note"] = "; ".join(notes)
     return out
 
 
+def lead_test(shapiro_p: float) -> str:
+    """Which test's p decides (LEAD_RULE): "wilcoxon" where Shapiro-Wilk rejects normal differences, else "t"."""
+    return "wilcoxon" if np.isfinite(shapiro_p) and shapiro_p < SHAPIRO_ALPHA else "t"
+
+
 def compare(values: pd.DataFrame, subjects: list[str]) -> pd.DataFrame:
-    """The comparisons table (COMPARISON_COLUMNS) over `subjects`, Holm-adjusted over all its rows."""
+    """The comparisons table (COMPARISON_COLUMNS) over `subjects`; the lead tests' p Holm-adjusted over the
+    paper's six tests (rows of PAPER_FAMILY)."""
     rows = []
     for name, a, b in COMPARISONS:
         for outcome, sign in OUTCOMES.items():
@@ -99,11 +123,17 @@ def compare(values: pd.DataFrame, subjects: list[str]) -> pd.DataFrame:
             excluded = [f"{s}: no {'/'.join(g for g in (a, b) if np.isnan(v.loc[s, g]))}"
                         for s in subjects if not both[s]]
             test = paired_test(v.loc[both, a], v.loc[both, b])
+            family = "paper" if name in PAPER_FAMILY else "descriptive"
+            if family != "paper":
+                test["note"] = "; ".join(n for n in ("not a claim of the paper: outside the Holm family",
+                                                     test["note"]) if n)
             rows.append({"comparison": name, "outcome": outcome, "better": "higher" if sign > 0 else "lower",
-                         "a": a, "b": b, "n_subjects": len(subjects), "n_excluded": len(excluded),
+                         "a": a, "b": b, "family": family, "n_subjects": len(subjects), "n_excluded": len(excluded),
                          "excluded": "; ".join(excluded), **test})
     table = pd.DataFrame(rows)
-    table["p_holm"] = holm(table["p"].to_numpy(float))
+    table["p_holm"] = np.nan
+    paper = table["family"] == "paper"
+    table.loc[paper, "p_holm"] = holm(table.loc[paper, "p_lead"].to_numpy(float))
     return table[list(COMPARISON_COLUMNS)]
 
 

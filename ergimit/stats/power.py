@@ -67,7 +67,8 @@ def subjects_needed(dz: float, alpha: float, power: float) -> tuple[float, str]:
 
 def power_table(comparisons: pd.DataFrame, n_subjects: int, alpha: float, power: float) -> pd.DataFrame:
     """POWER_COLUMNS: a `design` row for n_subjects, then one row per comparisons.csv row."""
-    m = int(np.isfinite(comparisons["p"].to_numpy(float)).sum()) or len(comparisons)
+    family = comparisons["family"] == "paper" if "family" in comparisons else np.ones(len(comparisons), bool)
+    m = int(np.asarray(family).sum()) or len(comparisons)
     a_holm = alpha / m
     rows = [{"comparison": "design", "outcome": "", "n_pairs": n_subjects, "cohen_dz": np.nan,
              "n_needed_holm": np.nan, "n_needed_unadjusted": np.nan, "note": ""}]

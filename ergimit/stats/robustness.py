@@ -1,12 +1,13 @@
 """What a reviewer asks for beside the paired tests (docs/method.md §6.3-6.5).
 
-- `equivalence`: TOST (statsmodels `ttost_paired`) of the "comparable" claims: is the paired mean
-  difference a - b inside +-margin, the margin a share of the mean of b (the demos) in the same subjects.
+- `noninferiority`: one-sided non-inferiority t tests of the paper's "at least as good" / "comparable" claims,
+  the margin a fixed share of what the reference achieves over the failed attempts (docs/method.md §6.3).
 - `bootstrap`: BCa bootstrap CIs (scipy `bootstrap`) of every comparison's paired mean difference.
 - `mixed_model`: a linear mixed model (statsmodels `mixedlm`) on the seed- and attempt-level rows of
-  metrics.csv, `y ~ a-or-b` with a random intercept per subject, a robustness check of the paired t on
-  per-subject means. Identical copies (rows of one subject and source with the same success time and the
-  same ergodic metric, e.g. seeds that gave the same run) are collapsed to one row and counted.
+  metrics.csv where the design allows one (random intercept and slope per subject, demo attempts a level of
+  their own), marked not applicable with the reason where it does not. Identical copies (rows of one subject
+  and source with the same success time and the same ergodic metric, e.g. seeds that gave the same run) are
+  collapsed to one row and counted.
 Degenerate input gives NaN and a note, never an exception.
 """
 
@@ -20,16 +21,19 @@ from scipy import stats
 
 from .paired import COMPARISONS, GROUPS, OUTCOMES, holm
 
-EQUIVALENCE_COMPARISONS = ("posonly_vs_demos",)   # the paper's "comparable to" claims on the same subjects
-EQUIVALENCE_COLUMNS = ("comparison", "outcome", "a", "b", "n_pairs", "mean_a", "mean_b", "mean_diff",
-                       "margin_share", "margin_low", "margin_high", "ci90_low", "ci90_high", "df",
-                       "t_lower", "p_lower", "t_upper", "p_upper", "p_tost", "alpha", "equivalent", "note")
+# the paper's "at least as good as" / "comparable to" claims: posonly vs the subjects' demos (§V.A), and posneg
+# vs "expert task executions" (Fig. 4), the expert's demos
+NONINFERIORITY_COMPARISONS = (("posonly_vs_demos", "posonly", "demos"), ("posneg_vs_expert", "posneg", "expert_demos"))
+EXPERT_SUBJECT = "expert"
+NONINFERIORITY_COLUMNS = ("comparison", "outcome", "better", "a", "b", "design", "n_pairs", "mean_a", "mean_b",
+                          "mean_diff", "failures", "effect", "margin_share", "margin", "bound", "ci_low", "ci_high",
+                          "t", "df", "p_t", "shapiro_p", "wilcoxon_p", "lead", "p", "p_holm", "alpha", "noninferior",
+                          "share_needed", "note")
 BOOTSTRAP_COLUMNS = ("comparison", "outcome", "a", "b", "n_pairs", "mean_diff", "ci_low", "ci_high", "se",
                      "confidence", "method", "resamples", "seed", "note")
-MIXED_COLUMNS = ("comparison", "outcome", "a", "b", "term", "random_effects", "n_subjects", "n_obs", "n_collapsed",
+MIXED_COLUMNS = ("comparison", "outcome", "a", "b", "term", "family", "model", "n_subjects", "n_obs", "n_collapsed",
                  "collapsed", "estimate", "se", "z", "p", "p_holm", "ci_low", "ci_high", "subject_var", "slope_var",
-                 "residual_var", "converged", "note")
-RANDOM_EFFECTS = {"intercept": "~1", "intercept + slope": "~x"}   # per subject
+                 "attempt_var", "seed_var", "converged", "note")
 
 
 def pairs(values: pd.DataFrame, subjects: list[str], outcome: str, a: str, b: str):
@@ -44,43 +48,92 @@ def _comparison(name: str) -> tuple[str, str]:
     return next((a, b) for n, a, b in COMPARISONS if n == name)
 
 
-# --------------------------------------------------------------------------------------------- TOST
+# ------------------------------------------------------------------------------------- non-inferiority
 
 
-def tost(a, b, low: float, high: float, alpha: float = 0.05) -> dict:
-    """Paired TOST of low < mean(a - b) < high (statsmodels ttost_paired) and the (1 - 2 alpha) CI."""
-    from statsmodels.stats.weightstats import ttost_paired
+def noninferiority_test(gain, margin: float, alpha: float = 0.05) -> dict:
+    """One-sided test of H0: gain <= -margin against H1: gain > -margin (Schuirmann 1987's one side), gain = the
+    per-subject advantage of a over b in the outcome's better direction: the t test of the mean, and the Wilcoxon
+    signed-rank test of gain + margin; the lead test and its p by the rule of the paired tests (LEAD_RULE: the
+    Wilcoxon leads where Shapiro-Wilk rejects normal gains). Also the one-sided (1 - alpha) lower confidence
+    bound of mean(gain): non-inferiority by the t test at alpha is that bound above -margin."""
+    from .paired import lead_test
 
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    d = a - b
-    out = dict.fromkeys(("ci90_low", "ci90_high", "df", "t_lower", "p_lower", "t_upper", "p_upper", "p_tost"),
-                        np.nan)
-    out.update(n_pairs=int(d.size), mean_a=np.nan, mean_b=np.nan, mean_diff=np.nan, equivalent="", note="")
-    if d.size:
-        out.update(mean_a=a.mean(), mean_b=b.mean(), mean_diff=d.mean())
-    if d.size < 2 or np.std(d) == 0 or not np.isfinite(low) or not np.isfinite(high) or low >= high:
-        out["note"] = ("fewer than 2 pairs" if d.size < 2 else "the differences have zero variance"
-                       if np.std(d) == 0 else "no margin (the mean of b is zero or missing)")
+    gain = np.asarray(gain, float)
+    n = int(gain.size)
+    out = {"t": np.nan, "df": np.nan, "p_t": np.nan, "shapiro_p": np.nan, "wilcoxon_p": np.nan, "lead": "",
+           "p": np.nan, "lower_bound": np.nan, "note": ""}
+    if n < 2 or np.std(gain) == 0 or not np.isfinite(margin) or margin <= 0:
+        out["note"] = ("fewer than 2 pairs" if n < 2 else "the differences have zero variance" if np.std(gain) == 0
+                       else "no margin: the reference is no better than the failed attempts")
         return out
-    p, (t1, p1, df1), (t2, p2, _) = ttost_paired(a, b, low, high)
-    ci = stats.ttest_rel(a, b).confidence_interval(1 - 2 * alpha)
-    out.update(ci90_low=ci.low, ci90_high=ci.high, df=float(df1), t_lower=float(t1), p_lower=float(p1),
-               t_upper=float(t2), p_upper=float(p2), p_tost=float(p), equivalent="yes" if p < alpha else "no")
+    se = gain.std(ddof=1) / np.sqrt(n)
+    t = (gain.mean() + margin) / se
+    out.update(t=float(t), df=float(n - 1), p_t=float(stats.t.sf(t, n - 1)),
+               lower_bound=float(gain.mean() - stats.t.isf(alpha, n - 1) * se))
+    if n >= 3:
+        out["shapiro_p"] = float(stats.shapiro(gain).pvalue)
+    shifted = gain + margin
+    if np.any(shifted != 0):
+        out["wilcoxon_p"] = float(stats.wilcoxon(shifted[shifted != 0], alternative="greater").pvalue)
+    out["lead"] = lead_test(out["shapiro_p"])
+    out["p"] = out["wilcoxon_p"] if out["lead"] == "wilcoxon" else out["p_t"]
     return out
 
 
-def equivalence(values: pd.DataFrame, subjects: list[str], margin_share: float, alpha: float = 0.05) -> pd.DataFrame:
-    """The equivalence table (EQUIVALENCE_COLUMNS): TOST with margin +-margin_share * |mean(b)|."""
+def _failures(values: pd.DataFrame, subjects: list[str], outcome: str) -> float:
+    """The mean of the failed attempts (demo_neg: the negatives, unsuccessful by the selection rule) over subjects."""
+    v = values[(values["outcome"] == outcome) & values["subject"].isin(subjects)]["demo_neg"].dropna()
+    return float(v.mean()) if len(v) else np.nan
+
+
+def noninferiority(values: pd.DataFrame, subjects: list[str], margin_share: float, alpha: float = 0.05) -> pd.DataFrame:
+    """The non-inferiority table (NONINFERIORITY_COLUMNS) of the paper's "at least as good" / "comparable" claims.
+
+    The margin is a share of what the reference b achieves over failure: delta = margin_share * |mean(b) -
+    mean(failed attempts)|, the failed attempts being the subjects' negatives (demo_neg) over the same subjects;
+    for success time they have none by the selection rule, so delta = margin_share * mean(b). posonly vs demos
+    pairs subjects; posneg vs expert tests the subjects' posneg values against the mean of the expert's demos
+    (a fixed reference: the expert's demos are the optimal controller's, their own spread is not in the test).
+    Holm over the table's rows."""
+    expert = values[values["subject"] == EXPERT_SUBJECT].set_index("outcome")
     rows = []
-    for name in EQUIVALENCE_COMPARISONS:
-        a, b = _comparison(name)
-        for outcome in OUTCOMES:
-            _, va, vb = pairs(values, subjects, outcome, a, b)
-            m = margin_share * abs(vb.mean()) if vb.size else np.nan
-            m = m if m > 0 else np.nan
-            rows.append({"comparison": name, "outcome": outcome, "a": a, "b": b, "margin_share": margin_share,
-                         "margin_low": -m, "margin_high": m, "alpha": alpha, **tost(va, vb, -m, m, alpha)})
-    return pd.DataFrame(rows)[list(EQUIVALENCE_COLUMNS)]
+    for name, a, b in NONINFERIORITY_COMPARISONS:
+        for outcome, sign in OUTCOMES.items():
+            if b == "expert_demos":
+                kept, va, _ = pairs(values, subjects, outcome, a, a)
+                ref = float(expert.loc[outcome, "demos"]) if outcome in expert.index else np.nan
+                vb = np.full(va.shape, ref)
+                design = "one-sample against the mean of b"
+            else:
+                kept, va, vb = pairs(values, subjects, outcome, a, b)
+                design = "paired"
+            failures = _failures(values, kept, outcome)
+            mean_b = float(vb.mean()) if vb.size else np.nan
+            effect = sign * (mean_b - failures) if np.isfinite(failures) else np.nan
+            margin = margin_share * effect if np.isfinite(effect) and effect > 0 else np.nan
+            gain = sign * (va - vb)
+            test = noninferiority_test(gain[np.isfinite(gain)], margin, alpha)
+            if not np.isfinite(failures):
+                test["note"] = "no failed attempts to scale the margin"
+            d = va - vb
+            ci = (np.nan, np.nan)
+            if d.size >= 2 and np.std(d) > 0:
+                half = stats.t.isf(alpha, d.size - 1) * d.std(ddof=1) / np.sqrt(d.size)
+                ci = (float(d.mean() - half), float(d.mean() + half))
+            lb = test.pop("lower_bound")
+            rows.append({"comparison": name, "outcome": outcome, "better": "higher" if sign > 0 else "lower",
+                         "a": a, "b": b, "design": design, "n_pairs": int(d.size),
+                         "mean_a": float(va.mean()) if va.size else np.nan, "mean_b": mean_b,
+                         "mean_diff": float(d.mean()) if d.size else np.nan, "failures": failures, "effect": effect,
+                         "margin_share": margin_share, "margin": margin, "bound": -sign * margin,
+                         "ci_low": ci[0], "ci_high": ci[1], "share_needed": (max(0.0, -lb) / effect
+                                                                           if np.isfinite(lb) and effect > 0 else np.nan),
+                         "alpha": alpha, **test})
+    table = pd.DataFrame(rows)
+    table["p_holm"] = holm(table["p"].to_numpy(float))
+    table["noninferior"] = ["" if not np.isfinite(p) else "yes" if p < alpha else "no" for p in table["p_holm"]]
+    return table[list(NONINFERIORITY_COLUMNS)]
 
 
 # ----------------------------------------------------------------------------------------- bootstrap
@@ -129,14 +182,39 @@ def collapse_copies(rows: pd.DataFrame) -> tuple[pd.DataFrame, dict[tuple[str, s
     return rows[~dup], {k: int(v) for k, v in dropped.items()}
 
 
-def mixed_fit(frame: pd.DataFrame, random_effects: str = "intercept") -> dict:
-    """`y ~ x` with a random intercept (and with "intercept + slope" a random x effect) per subject (REML,
-    statsmodels mixedlm): the effect of x. y is fitted in units of its standard deviation (the metric's
-    1e-3 scale stalls the optimiser) and scaled back."""
+# why a comparison gets no mixed model: the reconstruction is learned from the very attempts it is compared with
+NOT_APPLICABLE = {
+    "posonly": "not applicable: posonly is learned from the same 3 demo attempts it is compared with, so its seeds "
+               "depend on those attempts (an attempt-level effect shared by both groups with an unknown loading), "
+               "which a linear mixed model with independent levels does not represent; the paired test on subject "
+               "means, which needs only independent subjects, is the analysis of this design",
+    "posneg": "not applicable: posneg is learned from the same 3 demo attempts it is compared with (and 3 "
+              "negatives), so its seeds depend on those attempts (an attempt-level effect shared by both groups with "
+              "an unknown loading), which a linear mixed model with independent levels does not represent; the "
+              "paired test on subject means, which needs only independent subjects, is the analysis of this design",
+}
+MODELS = {
+    "seeds": "y ~ x + (1 + x | subject); residual: seed to seed",
+    "attempts": "y ~ x + (1 + x | subject) + demo attempt (demo rows); residual: seed to seed",
+}
+# what the optimiser's warnings mean, in the table's words (never the raw messages)
+FIT_PROBLEMS = (("converge", "the optimiser did not converge"),
+                ("Hessian", "the Hessian is not positive definite (standard errors unreliable)"),
+                ("singular", "a random-effect covariance is singular (a variance at its boundary, 0)"),
+                ("boundary", "a variance is at its boundary (0)"))
+
+
+def mixed_fit(frame: pd.DataFrame, attempts: bool) -> dict:
+    """`y ~ x` with a random intercept and a random x effect per subject (REML, statsmodels mixedlm); with
+    `attempts`, each demo attempt (rows with x = 0 and an `attempt` id) is a level of its own, so that demo
+    attempts and reconstruction seeds have separate variances (demo rows: attempt_var + seed_var, seeds: seed_var).
+    y is fitted in units of its standard deviation (the metric's 1e-3 scale stalls the optimiser) and scaled
+    back. A fit that does not converge, or whose Hessian is not positive definite, gives its estimate but no
+    inference (se, z, p, CI empty), and says why."""
     import statsmodels.formula.api as smf
 
     out = dict.fromkeys(("estimate", "se", "z", "p", "ci_low", "ci_high", "subject_var", "slope_var",
-                         "residual_var"), np.nan)
+                         "attempt_var", "seed_var"), np.nan)
     out.update(converged="", note="")
     if frame["subject"].nunique() < 2 or frame["x"].nunique() < 2:
         out["note"] = "fewer than 2 subjects or only one group: no model"
@@ -146,30 +224,46 @@ def mixed_fit(frame: pd.DataFrame, random_effects: str = "intercept") -> dict:
         return out
     scale = float(np.std(frame["y"], ddof=1))
     frame = frame.assign(y=frame["y"] / scale)
+    vc = {"attempt": "0 + C(attempt):demo"} if attempts else None
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         try:
-            res = smf.mixedlm("y ~ x", frame, groups=frame["subject"],
-                              re_formula=RANDOM_EFFECTS[random_effects]).fit(reml=True)
+            res = smf.mixedlm("y ~ x", frame, groups=frame["subject"], re_formula="~x", vc_formula=vc).fit(reml=True)
         except (np.linalg.LinAlgError, ValueError) as exc:
-            out["note"] = f"the model could not be fitted ({exc})"
+            out["note"] = f"the model could not be fitted ({type(exc).__name__})"
             return out
-    ci = res.conf_int().loc["x"]
-    out.update(estimate=scale * float(res.params["x"]), se=scale * float(res.bse["x"]), z=float(res.tvalues["x"]),
-               p=float(res.pvalues["x"]), ci_low=scale * float(ci[0]), ci_high=scale * float(ci[1]),
-               subject_var=scale**2 * float(res.cov_re.iloc[0, 0]), residual_var=scale**2 * float(res.scale),
-               slope_var=scale**2 * float(res.cov_re.iloc[1, 1]) if res.cov_re.shape[0] > 1 else np.nan,
-               converged="yes" if res.converged else "no")
-    out["note"] = "; ".join(sorted({str(w.message).split("\n")[0].rstrip(".") for w in caught}))
+    messages = " ".join(str(w.message) for w in caught)
+    problems = [text for key, text in FIT_PROBLEMS if key.lower() in messages.lower()]
+    if not res.converged and FIT_PROBLEMS[0][1] not in problems:
+        problems.insert(0, FIT_PROBLEMS[0][1])
+    good = res.converged and FIT_PROBLEMS[1][1] not in problems
+    variances = [float(res.cov_re.iloc[0, 0]), float(res.cov_re.iloc[1, 1]), float(res.scale), *map(float, res.vcomp)]
+    if min(variances) < 1e-6 and not any("boundary" in p for p in problems):   # y in sd units: 1e-6 is nothing
+        problems.append(FIT_PROBLEMS[3][1])
+    out.update(estimate=scale * float(res.params["x"]), subject_var=scale**2 * float(res.cov_re.iloc[0, 0]),
+               slope_var=scale**2 * float(res.cov_re.iloc[1, 1]), seed_var=scale**2 * float(res.scale),
+               attempt_var=scale**2 * float(res.vcomp[0]) if attempts and len(res.vcomp) else np.nan,
+               converged="yes" if good else "no")
+    if good:
+        ci = res.conf_int().loc["x"]
+        out.update(se=scale * float(res.bse["x"]), z=float(res.tvalues["x"]), p=float(res.pvalues["x"]),
+                   ci_low=scale * float(ci[0]), ci_high=scale * float(ci[1]))
+    else:
+        problems.append("no inference from this fit")
+    out["note"] = "; ".join(dict.fromkeys(problems))
     return out
 
 
 def mixed_model(metrics: pd.DataFrame, subjects: list[str]) -> pd.DataFrame:
-    """The mixed-model table (MIXED_COLUMNS): per comparison and outcome, the model with a random intercept
-    per subject and the one with a random intercept and slope; Holm over the rows of each.
+    """The mixed-model table (MIXED_COLUMNS), a check of the paired tests on seed- and attempt-level rows.
 
-    Rows: every demo attempt (source demo_pos) and every reconstruction seed of the subjects that have
-    both groups; x = 1 for a, 0 for b; the estimate is the model's a - b."""
+    A comparison of a reconstruction with the demos it was learned from (posonly, posneg vs demos) is marked
+    not applicable (NOT_APPLICABLE says why). posneg vs posonly: every seed of both, random intercept and slope
+    per subject, seeds as the residual. negonly vs demos (not learned from the positive demos): every demo
+    attempt and every seed, demo attempts a level of their own. x = 1 for a, 0 for b; the estimate is a - b.
+    Holm over the fitted rows of the paper's family."""
+    from .paired import PAPER_FAMILY
+
     rows = []
     for name, a, b in COMPARISONS:
         sources = {GROUPS[a]: 1.0, GROUPS[b]: 0.0}
@@ -180,17 +274,27 @@ def mixed_model(metrics: pd.DataFrame, subjects: list[str]) -> pd.DataFrame:
         collapsed = "; ".join(f"{s} {src}: {n} identical cop{'y' if n == 1 else 'ies'} counted once"
                               for (s, src), n in sorted(dropped.items(), key=lambda kv: (subjects.index(kv[0][0]),
                                                                                         kv[0][1])))
+        attempts = b == "demos"
         for outcome in OUTCOMES:
+            row = {"comparison": name, "outcome": outcome, "term": f"{a} - {b}", "a": a, "b": b,
+                   "family": "paper" if name in PAPER_FAMILY else "descriptive",
+                   "model": MODELS["attempts" if attempts else "seeds"], "n_subjects": int(data["subject"].nunique()),
+                   "n_obs": len(data), "n_collapsed": sum(dropped.values()), "collapsed": collapsed}
+            if attempts and a in NOT_APPLICABLE:
+                rows.append({**row, "model": "", **dict.fromkeys(("estimate", "se", "z", "p", "ci_low", "ci_high",
+                                                                  "subject_var", "slope_var", "attempt_var",
+                                                                  "seed_var"), np.nan),
+                             "converged": "", "note": NOT_APPLICABLE[a]})
+                continue
+            is_demo = (data["source"] == GROUPS["demos"]).to_numpy()
             frame = pd.DataFrame({"subject": data["subject"].to_numpy(), "y": data[outcome].to_numpy(float),
-                                  "x": data["source"].map(sources).to_numpy(float)})
-            for random_effects in RANDOM_EFFECTS:
-                rows.append({"comparison": name, "outcome": outcome, "term": f"{a} - {b}", "a": a, "b": b,
-                             "random_effects": random_effects, "n_subjects": int(frame["subject"].nunique()),
-                             "n_obs": len(frame), "n_collapsed": sum(dropped.values()), "collapsed": collapsed,
-                             **mixed_fit(frame, random_effects)})
+                                  "x": data["source"].map(sources).to_numpy(float),
+                                  "attempt": np.where(is_demo, data["subject"].to_numpy() + "/"
+                                                      + data["item"].astype(str).to_numpy(), "seed"),
+                                  "demo": is_demo.astype(float)})
+            rows.append({**row, **mixed_fit(frame, attempts)})
     table = pd.DataFrame(rows)
     table["p_holm"] = np.nan
-    for random_effects in RANDOM_EFFECTS:
-        family = table["random_effects"] == random_effects
-        table.loc[family, "p_holm"] = holm(table.loc[family, "p"].to_numpy(float))
+    paper = table["family"] == "paper"
+    table.loc[paper, "p_holm"] = holm(table.loc[paper, "p"].to_numpy(float))
     return table[list(MIXED_COLUMNS)]

@@ -13,6 +13,7 @@ ARM_OUTPUTS = [
     f"{R}/arm/metrics.csv",
     f"{R}/arm/tracking.csv",
     f"{R}/arm/summary.md",
+    f"{R}/stats/arm_tests.csv",
     *multiext(f"{R}/arm/figures/fig", "5.png", "6.png", "5.pdf", "6.pdf"),
 ]
 ARM_SAC = f"--sac {shlex.quote(json.dumps(ARM['sac'], sort_keys=True))}" if ARM["sac"] else ""
@@ -71,6 +72,7 @@ rule arm_summary:
         metrics=f"{R}/arm/metrics.csv",
         tracking=f"{R}/arm/tracking.csv",
         summary=f"{R}/arm/summary.md",
+        tests=f"{R}/stats/arm_tests.csv",
     params:
         out=lambda wildcards, output: os.path.dirname(output.metrics),
     log:
@@ -78,7 +80,7 @@ rule arm_summary:
     conda:
         ENV
     shell:
-        "python -m ergimit arm-summary {input} --out-dir {params.out} > {log} 2>&1"
+        "python -m ergimit arm-summary {input} --out-dir {params.out} --out-tests {output.tests} > {log} 2>&1"
 
 
 rule arm_figures:

@@ -32,6 +32,10 @@ R = config["results_dir"].rstrip("/")
 LOGS = f"{R}/logs"
 ENV = "../envs/ergimit.yaml"
 SEEDS = config["reconstruction"]["seeds"]
+REPLICATE_SEEDS = config["reconstruction"]["replicate_seeds"] or []   # [] or null: no replicate
+if set(REPLICATE_SEEDS) & set(SEEDS):
+    raise WorkflowError(f"config reconstruction.replicate_seeds: {sorted(set(REPLICATE_SEEDS) & set(SEEDS))} "
+                        "also in reconstruction.seeds; the replicate must start from other perturbed starts.")
 FEATURES = "--K {K} --theta-dot-max {theta_dot_max}".format(**config["features"])
 
 for key in ("raw_dir", "expert_dir"):
@@ -98,6 +102,11 @@ def selection_table(subject):
 def definitions(subject):
     """The task definitions a subject's selection allows (known once select_demos has run for it)."""
     return read_selection(checkpoints.select_demos.get(subject=subject).output.table).learnable()
+
+
+def replicate_dirs(subject):
+    """[the subject's replicate reconstruction folder], or [] without a definition or without a replicate."""
+    return [f"{R}/replicate/reconstructions/{subject}"] if REPLICATE_SEEDS and definitions(subject) else []
 
 
 def definition_files(subject):
@@ -183,9 +192,17 @@ def sweep_sac_arguments(wildcards):
 
 # --- reports (workflow/rules/report.smk)
 def stats_tables(wildcards=None):
-    """Every CSV table that a rule writes into results/stats/ (the index shows each one)."""
+    """Every CSV table written into results/stats/ by this run (the index shows each one); the replicate's
+    only with a replicate, the arm's only for the embedded study."""
+    skip = ([f"{R}/stats/replicate/"] if not REPLICATE_SEEDS else []) + ([f"{R}/stats/arm"] if config["raw_dir"] else [])
     return sorted({str(f) for r in workflow.rules for f in r.output
-                   if str(f).startswith(f"{R}/stats/") and str(f).endswith(".csv") and "{" not in str(f)})
+                   if str(f).startswith(f"{R}/stats/") and str(f).endswith(".csv") and "{" not in str(f)
+                   and not any(str(f).startswith(s) for s in skip)})
+
+
+REPLICATE_TABLES = ({"replicate_comparisons": f"{R}/stats/replicate/comparisons.csv",
+                     "replicate_noninferiority": f"{R}/stats/replicate/noninferiority.csv",
+                     "replicate_runs": f"{R}/stats/replicate/runs.csv"} if REPLICATE_SEEDS else {})
 
 
 CALIBRATION = [f"{R}/calibration"] if config["raw_dir"] is None else []

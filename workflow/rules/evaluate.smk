@@ -18,3 +18,15 @@ rule evaluate:
     shell:
         "python -m ergimit metrics --selection {input.tables} --reconstructions {input.reconstructions}"
         " --study {input.study} {params.features} --out {output} > {log} 2>&1"
+
+
+use rule evaluate as evaluate_replicate with:
+    input:
+        tables=[selection_table(s) for s in ALL_SUBJECTS],
+        demos=[f"{R}/selection/{s}/demos" for s in ALL_SUBJECTS],
+        reconstructions=lambda wildcards: [d for s in ALL_SUBJECTS for d in replicate_dirs(s)],
+        study=STUDY["study"],
+    output:
+        f"{R}/replicate/metrics.csv",
+    log:
+        f"{LOGS}/evaluate_replicate.log",

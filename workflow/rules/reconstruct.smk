@@ -1,4 +1,6 @@
-"""Reconstructions: ergodic SAC from the hanging start, one job a subject (all its definitions x seeds)."""
+"""Reconstructions: ergodic SAC from the hanging start, one job a subject (all its definitions x seeds); the
+replicate (config reconstruction.replicate_seeds) reconstructs the same definitions from other perturbed starts,
+and its metrics are evaluated like the study's."""
 
 
 rule reconstruct:
@@ -19,3 +21,14 @@ rule reconstruct:
     shell:
         "python -m ergimit reconstruct-subject {input.definitions} --study {input.study} --seeds {params.seeds}"
         " --duration {params.duration} {params.sac} --out {output} > {log} 2>&1"
+
+
+use rule reconstruct as reconstruct_replicate with:
+    output:
+        directory(f"{R}/replicate/reconstructions/{{subject}}"),
+    params:
+        seeds=" ".join(str(s) for s in REPLICATE_SEEDS),
+        duration=config["reconstruction"]["duration"],
+        sac=sac_arguments(),
+    log:
+        f"{LOGS}/reconstruct_replicate/{{subject}}.log",

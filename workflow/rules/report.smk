@@ -56,24 +56,29 @@ rule report_index:
 
 rule summarize:
     input:
+        unpack(lambda wildcards: REPLICATE_TABLES),
         comparisons=f"{R}/stats/comparisons.csv",
+        noninferiority=f"{R}/stats/noninferiority.csv",
         values=f"{R}/stats/subjects.csv",
-        expert_reconstructions=f"{R}/reconstructions/{EXPERT}",
-        reconstructions=lambda wildcards: [d for s in SUBJECTS for d in reconstruction_dirs(s)],
+        runs=f"{R}/stats/runs.csv",
+        densities=f"{R}/stats/densities.csv",
         validated=f"{R}/validated/study.json",
-        study=STUDY["study"],
         arm=[f"{R}/arm/summary.md"] if config["raw_dir"] is None else [],   # a user's study has no arm part
     output:
         report(f"{R}/summary.md", caption="../report/summary.rst", category="1. Summary"),
     params:
         duration=config["reconstruction"]["duration"],
         gap=GAP,
+        weight=config["learning"]["negative_weight"],
+        replicate=lambda wildcards, input: " ".join(
+            [f"--replicate-{k.removeprefix('replicate_')} {input[k]}" for k in REPLICATE_TABLES]
+            + ([f"--replicate-seeds {' '.join(map(str, REPLICATE_SEEDS))}"] if REPLICATE_SEEDS else [])),
     log:
         f"{LOGS}/summarize.log",
     conda:
         ENV
     shell:
-        "python -m ergimit summarize --comparisons {input.comparisons} --values {input.values}"
-        " --expert-reconstructions {input.expert_reconstructions} --reconstructions {input.reconstructions}"
-        " --validated {input.validated} --study {input.study} --duration {params.duration} --gap {params.gap}"
-        " --append {input.arm} --out {output} > {log} 2>&1"
+        "python -m ergimit summarize --comparisons {input.comparisons} --noninferiority {input.noninferiority}"
+        " --values {input.values} --runs {input.runs} --densities {input.densities} {params.replicate}"
+        " --validated {input.validated} --duration {params.duration} --gap {params.gap}"
+        " --negative-weight {params.weight} --append {input.arm} --out {output} > {log} 2>&1"

@@ -81,6 +81,13 @@ properties:
         minItems: 1
         uniqueItems: true
         default: [0, 1, 2]
+      replicate_seeds:
+        description: "the replicate: the same definitions reconstructed from these other perturbed starts, every claim's verdict computed again (a changed verdict is borderline); null: no replicate"
+        type: [array, "null"]
+        items: {type: integer, minimum: 0}
+        minItems: 1
+        uniqueItems: true
+        default: [3, 4, 5]
       sac:
         description: overrides of ergimit.control.sac.SACConfig
         type: object
@@ -116,9 +123,9 @@ properties:
     default: {}
     properties:
       alpha: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 0.5, default: 0.05,
-              description: significance level of the family (TOST and the power table)}
-      equivalence_margin: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.2,
-                           description: "TOST margin of the comparable claims, +- this share of the demos' mean"}
+              description: "level of every test (the Holm family, the non-inferiority tests, the power table)"}
+      noninferiority_margin: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.2,
+                              description: "margin of the 'at least as good' and 'comparable' claims: this share of what the reference achieves over the failed attempts (docs/method.md 6.3)"}
       bootstrap:
         type: object
         additionalProperties: false
