@@ -25,8 +25,11 @@ from small_pipeline import ROOT, SMALL, small_args, small_run, snakemake
 
 CONFIG = yaml.safe_load(SMALL.read_text())
 SEEDS = CONFIG["reconstruction"]["seeds"]
-TABLES = ("metrics.csv", "stats/comparisons.csv", "stats/subjects.csv", "stats/equivalence.csv", "stats/bootstrap.csv",
-          "stats/mixed_model.csv", "stats/power.csv", "stats/attempts.csv", "stats/learning.csv", "summary.md")
+REPLICATE = CONFIG["reconstruction"]["replicate_seeds"]
+TABLES = ("metrics.csv", "stats/comparisons.csv", "stats/subjects.csv", "stats/noninferiority.csv", "stats/bootstrap.csv",
+          "stats/mixed_model.csv", "stats/power.csv", "stats/attempts.csv", "stats/learning.csv", "stats/runs.csv",
+          "stats/densities.csv", "replicate/metrics.csv", "stats/replicate/comparisons.csv",
+          "stats/replicate/noninferiority.csv", "stats/replicate/runs.csv", "summary.md")
 
 
 @pytest.fixture(scope="module")
@@ -78,8 +81,20 @@ def test_results_contract(results):
         assert (results / "figures" / f"{name}.pdf").read_bytes().startswith(b"%PDF")
     for subject in study + ["expert"]:
         assert (results / "report" / f"{subject}.html").is_file()
+    assert (comparisons["family"] == "paper").sum() == 6
     summary = (results / "summary.md").read_text()
     assert "posneg > demos" in summary and "5.7e-10" in summary and "expert definition (3 expert demos)" in summary
+    assert "posneg ≥ expert demos" in summary and "negonly alone can succeed, a held inversion" in summary
+    assert f"seeds {', '.join(map(str, REPLICATE))}" in summary
+    # the replicate: the same definitions from other perturbed starts, evaluated like the study
+    replicate = pd.read_csv(results / "replicate" / "metrics.csv", dtype={"item": str})
+    demos = metrics["source"].str.startswith("demo_")
+    assert replicate[replicate["source"].str.startswith("demo_")].reset_index(drop=True).equals(
+        metrics[demos].reset_index(drop=True))
+    assert set(replicate.loc[~replicate["source"].str.startswith("demo_"), "item"]) == {str(s) for s in REPLICATE}
+    runs = pd.read_csv(results / "stats" / "runs.csv")
+    assert len(runs) == (~demos).sum() and set(runs["seed"]) == set(SEEDS)
+    assert set(pd.read_csv(results / "stats" / "replicate" / "runs.csv")["seed"]) == set(REPLICATE)
 
 
 def test_a_second_run_has_nothing_to_do(work):
@@ -175,6 +190,8 @@ def test_a_bad_study_stops_before_anything_downstream(results, tmp_path):
     ("simulation={subjects: many}", "config simulation.subjects: 'many' is not of type 'integer'"),
     ("selection_count=3", "Additional properties are not allowed ('selection_count' was unexpected)"),
     ("raw_dir=/nonexistent/study", "config raw_dir: '/nonexistent/study' is not a folder"),
+    ("reconstruction={seeds: [0, 1], replicate_seeds: [1, 2]}",
+     "config reconstruction.replicate_seeds: [1] also in reconstruction.seeds"),
 ])
 def test_a_bad_config_gives_one_clear_message(tmp_path, setting, message):
     out = snakemake(tmp_path, "-n", "--cores", "1", "--config", setting)

@@ -13,7 +13,7 @@ import pytest
 
 from ergimit.evaluation import stays, success_intervals
 from ergimit.reports.html import banner, number, subject_page
-from ergimit.reports.summary import PAPER_CLAIMS, arm_failures, expert_claim, verdict
+from ergimit.reports.summary import PAPER_CLAIMS, arm_failures
 from ergimit.study.select import Attempt, Selection
 from ergimit.trajectories import Trajectory
 
@@ -128,19 +128,6 @@ def test_stays_merge_gaps_shorter_than_the_tolerance():
     assert np.isnan(stays(_traj([0] * 5))["first_entry_s"])
 
 
-def test_verdicts_partly_and_the_expert_by_merged_stays():
-    row = pd.Series({"p_holm": 0.2, "mean_diff": 2.0, "a": "posneg", "b": "demos", "note": ""})
-    better = PAPER_CLAIMS[2]
-    assert verdict(better, row).startswith("partly")
-    assert verdict(better, row.copy().mask(row.index == "p_holm", 0.01)) == "reproduces"
-    assert verdict(better, row.copy().mask(row.index == "mean_diff", -1.0)).startswith("does not reproduce")
-    long = {"first_entry_s": 4.75, "longest_stay_s": 20.9, "time_inside_s": 20.7}
-    short = {"first_entry_s": 4.75, "longest_stay_s": 2.0, "time_inside_s": 12.0}
-    assert "**reproduces**" in expert_claim({0: long, 1: long, 2: short}, 30.0, 0.2)[0]
-    line, failed = expert_claim({0: long, 1: short, 2: short}, 30.0, 0.2)
-    assert "**partly**" in line and "swing through" in failed[2][0]
-
-
 def test_unmet_arm_claims_are_listed_with_their_numbers_and_cause():
     text = ("### The paper's claims, and what came out\n\n- posneg cleaning, median score >= 0.9: **not met** "
             "(median score 0.40).\n- reaching, no contact: **met** (0/2).\n\nWhy posneg cleaning falls short. "
@@ -156,6 +143,15 @@ def test_arm_claims_partly_met_are_listed_as_partly():
             "None of its 10 runs scored 0: the shortfall is coverage.\n")
     (title, v, why), = arm_failures(text)
     assert v == "partly" and why[0] == "the numbers: 0/10 with contact, median score 0.83."
+
+
+def test_the_cleaning_note_is_not_the_cause_of_the_comparisons_between_definitions():
+    text = ("### The paper's claims, and what came out\n\n- posneg cleaning, median score >= 0.9: **partly met** "
+            "(median score 0.83).\n- cleaning, posneg significantly outperforms posonly and negonly: **not testable** "
+            "(p = 0.25).\n\nWhy posneg cleaning falls short. The shortfall is coverage.\n")
+    (t1, v1, why1), (t2, v2, why2) = arm_failures(text)
+    assert v1 == "partly" and why1[-1] == "likely cause: The shortfall is coverage."
+    assert v2 == "not testable" and why2 == ["the numbers: p = 0.25."]
 
 
 def test_arm_verdict_of_a_two_part_claim():
@@ -214,10 +210,12 @@ def test_the_likely_cause_is_argued_from_the_numbers():
         pd.DataFrame({"subject": subjects, "outcome": "ergodic_metric", "demos": metric_demos,
                       "posonly": metric_posonly})])
     row = pd.Series({"cohen_dz": 0.54, "mean_diff": float(np.mean(metric_posonly - metric_demos)), "p_holm": 0.03})
-    out = causes(PAPER_CLAIMS[1], row, values, subjects)
+    metric = next(c for c in PAPER_CLAIMS if (c.comparison, c.outcome, c.kind) ==
+                  ("posonly_vs_demos", "ergodic_metric", "direction"))
+    out = causes(metric, row, values, subjects)
     assert "is better in 0 of 24 subjects" in out[0]
     assert out[-1].startswith("likely cause: posonly loses most where demos is best (rho = -1.00)")
-    few = causes(PAPER_CLAIMS[1], row, values, subjects[:5])
+    few = causes(metric, row, values, subjects[:5])
     assert few[-1].startswith("likely cause: only 5 subjects")
 
 

@@ -1,6 +1,7 @@
 """The study's statistics (ergimit/stats/) against independent computations on known data: the paired tests,
 the per-subject values and excluded subjects, degenerate input (NaN and a note, never an exception or a
-warning); TOST, BCa bootstrap, the mixed model with identical copies collapsed, learning across sets, power;
+warning); the lead-test rule, BF10, non-inferiority, BCa bootstrap, the mixed model (not applicable where the design
+rules it out, identical copies collapsed), learning across sets, power;
 the commands and the tables' documentation."""
 
 from __future__ import annotations
@@ -46,10 +47,33 @@ def test_rank_biserial_r_by_hand():
     assert paired_test([2.0, 3.0, 1.0], [1.0, 1.0, 1.0])["rank_biserial_r"] == 1.0
 
 
-def test_paper_figures_read_as_welch_not_paired():
-    """docs/method.md §6.2: a paired t of 9.07 with df 23 gives p ~ 5e-9; Welch (df ~ 29) gives the printed 5.7e-10."""
-    assert 2 * stats.t.sf(9.07, 23) == pytest.approx(5e-9, rel=0.2)
-    assert 2 * stats.t.sf(9.07, 29) < 1e-9
+def test_the_papers_printed_figures_fit_no_single_statistic():
+    """docs/method.md §6.2: Welch t = 9.07 with df ~ 29 fits p = 5.7e-10, but t = 0.24 gives p >= 0.81 for any df
+    (the printed p is 0.06), and F = 0.68 as an F(1, df) gives p >= 0.41 (printed 0.002)."""
+    assert 2 * stats.t.sf(9.07, 29) == pytest.approx(5.7e-10, rel=0.3)
+    for df in (1, 5, 23, 29, 1000, 1e6):
+        assert 2 * stats.t.sf(0.24, df) > 0.8 and stats.f.sf(0.68, 1, df) > 0.4
+
+
+def test_shapiro_decides_which_test_leads():
+    from ergimit.stats.paired import SHAPIRO_ALPHA, lead_test
+
+    normal = paired_test(A, B)
+    assert normal["shapiro_p"] == pytest.approx(stats.shapiro(A - B).pvalue) and normal["shapiro_p"] > SHAPIRO_ALPHA
+    assert normal["lead"] == "t" and normal["p_lead"] == normal["p"]
+    skewed = np.r_[np.zeros(12), 0.1, 0.2, 9.0, 12.0]          # mostly zero, two large: not normal
+    r = paired_test(skewed + 1.0, np.ones_like(skewed) + np.linspace(0, 0.01, skewed.size))
+    assert r["shapiro_p"] < SHAPIRO_ALPHA and r["lead"] == "wilcoxon" and r["p_lead"] == r["wilcoxon_p"]
+    assert lead_test(np.nan) == "t" and lead_test(0.049) == "wilcoxon" and lead_test(0.05) == "t"
+    two = paired_test([1.0, 2.0], [0.0, 0.5])                   # 2 pairs: no Shapiro-Wilk, the t leads
+    assert np.isnan(two["shapiro_p"]) and two["lead"] == "t" and "no Shapiro-Wilk" in two["note"]
+
+
+def test_bf10_of_the_paired_t():
+    from ergimit.stats.bayes import jzs_bf10
+
+    r = paired_test(A, B)
+    assert r["bf10"] == pytest.approx(jzs_bf10(r["t"], 10)) and r["bf10"] > 1
 
 
 @pytest.mark.parametrize("a, b, note", [
@@ -110,7 +134,13 @@ def test_compare_counts_excluded_subjects_and_adjusts_the_family():
     assert rows.loc[("posneg_vs_posonly", "ergodic_metric"), "excluded"] == "S03: no posneg"
     assert rows.loc[("posonly_vs_demos", "success_time_s"), "n_excluded"] == 0
     assert posneg["mean_diff"] > 0 and posneg["p"] < 0.05
-    assert table["p_holm"].to_numpy() == pytest.approx(multipletests(table["p"], method="holm")[1])
+    # the Holm family is the paper's six tests, on the lead test's p; negonly vs demos stays outside it
+    paper = table[table.family == "paper"]
+    assert len(paper) == 6 and set(paper.comparison) == {"posonly_vs_demos", "posneg_vs_demos", "posneg_vs_posonly"}
+    assert paper["p_holm"].to_numpy() == pytest.approx(multipletests(paper["p_lead"], method="holm")[1])
+    negonly = table[table.comparison == "negonly_vs_demos"]
+    assert (negonly.family == "descriptive").all() and negonly["p_holm"].isna().all()
+    assert negonly["note"].str.contains("not a claim of the paper").all()
 
 
 def test_format_table_writes_repr_floats_and_blank_nan():
@@ -120,36 +150,46 @@ def test_format_table_writes_repr_floats_and_blank_nan():
 
 # --------------------------------------------------------------------------- beside the paper's tests
 
-def test_tost_is_the_larger_of_two_one_sided_scipy_tests():
-    from ergimit.stats.robustness import tost
+def test_noninferiority_test_is_the_one_sided_scipy_t_and_wilcoxon():
+    from ergimit.stats.robustness import noninferiority_test
 
-    d = A - B
-    low, high = -0.5, 2.0
-    r = tost(A, B, low, high, alpha=0.05)
-    p_lower = stats.ttest_1samp(d - low, 0.0, alternative="greater").pvalue
-    p_upper = stats.ttest_1samp(d - high, 0.0, alternative="less").pvalue
-    assert r["p_lower"] == pytest.approx(p_lower) and r["p_upper"] == pytest.approx(p_upper)
-    assert r["p_tost"] == pytest.approx(max(p_lower, p_upper))
-    half = stats.t.ppf(0.95, 9) * d.std(ddof=1) / np.sqrt(10)
-    assert (r["ci90_low"], r["ci90_high"]) == pytest.approx((d.mean() - half, d.mean() + half))
-    # the 90 % CI inside the margin <=> equivalent at 5 %
-    assert (r["equivalent"] == "yes") == (low < r["ci90_low"] and r["ci90_high"] < high)
-    assert tost(A, B, -0.1, 0.1)["equivalent"] == "no"
-    assert np.isnan(tost([1.0], [2.0], -1, 1)["p_tost"])
+    gain = A - B
+    r = noninferiority_test(gain, margin=0.5, alpha=0.05)
+    assert r["p_t"] == pytest.approx(stats.ttest_1samp(gain + 0.5, 0.0, alternative="greater").pvalue)
+    assert r["wilcoxon_p"] == pytest.approx(stats.wilcoxon(gain + 0.5, alternative="greater").pvalue)
+    assert r["lead"] == "t" and r["p"] == r["p_t"] and r["df"] == 9
+    # non-inferior at 5 % by the t test <=> the one-sided 95 % lower bound above -margin
+    for margin in (0.05, 0.2, 0.5, 1.0):
+        t = noninferiority_test(gain, margin)
+        assert (t["p_t"] < 0.05) == (t["lower_bound"] > -margin)
+    assert "fewer than 2" in noninferiority_test([1.0], 1.0)["note"]
+    assert "no margin" in noninferiority_test(gain, float("nan"))["note"]
 
 
-def test_equivalence_margin_is_a_share_of_the_demos_mean():
-    from ergimit.stats.robustness import equivalence
+def test_noninferiority_margin_is_a_share_of_the_references_advantage_over_failure():
+    from ergimit.stats.robustness import NONINFERIORITY_COLUMNS, noninferiority
 
     subjects = [f"S{i:02d}" for i in range(1, 13)]
-    values = subject_values(metrics_frame(np.random.default_rng(4), subjects), subjects)
-    table = equivalence(values, subjects, margin_share=0.25).set_index("outcome")
-    demos = values[values.outcome == "success_time_s"]["demos"].mean()
-    row = table.loc["success_time_s"]
-    assert row["margin_high"] == pytest.approx(0.25 * demos) and row["margin_low"] == pytest.approx(-0.25 * demos)
-    assert row["comparison"] == "posonly_vs_demos" and row["n_pairs"] == 12
-    d = (values[values.outcome == "success_time_s"]["posonly"] - values[values.outcome == "success_time_s"]["demos"])
-    assert row["mean_diff"] == pytest.approx(d.mean())
+    m = metrics_frame(np.random.default_rng(4), subjects)
+    expert = pd.DataFrame([("expert", "demo_pos", f"a{k}", 27.0 + k, 0.0005) for k in range(3)]
+                          + [("expert", "expert", "0", 25.0, 0.0006)], columns=m.columns)
+    values = subject_values(pd.concat([m, expert]), subjects + ["expert"])
+    table = noninferiority(values, subjects, margin_share=0.25)
+    assert list(table.columns) == list(NONINFERIORITY_COLUMNS) and len(table) == 4
+    rows = table.set_index(["comparison", "outcome"])
+    v = values[values.subject.isin(subjects)].set_index(["outcome", "subject"])
+    st = rows.loc[("posonly_vs_demos", "success_time_s")]
+    assert st["failures"] == 0.0 and st["margin"] == pytest.approx(0.25 * v.loc["success_time_s", "demos"].mean())
+    assert st["bound"] == -st["margin"] and st["n_pairs"] == 12 and st["design"] == "paired"
+    em = rows.loc[("posonly_vs_demos", "ergodic_metric")]      # lower is better: the failures' metric is higher
+    assert em["effect"] == pytest.approx(0.006 - 0.004) and em["margin"] == pytest.approx(0.25 * 0.002)
+    assert em["bound"] == pytest.approx(+0.0005)
+    ex = rows.loc[("posneg_vs_expert", "success_time_s")]       # against the mean of the expert's demos
+    assert ex["mean_b"] == pytest.approx(28.0) and ex["design"].startswith("one-sample")
+    assert ex["mean_diff"] == pytest.approx(v.loc["success_time_s", "posneg"].mean() - 28.0)
+    assert ex["noninferior"] == "no" and ex["p"] > 0.5         # posneg ~ 17.5 s: far below the expert
+    assert table["p_holm"].to_numpy() == pytest.approx(multipletests(table["p"], method="holm")[1])
+    assert (table["noninferior"] == np.where(table["p_holm"] < 0.05, "yes", "no")).all()
 
 
 def bca_by_hand(x, confidence, resamples, rng):
@@ -210,36 +250,30 @@ def long_metrics(rng, subjects, copies=()):
     return pd.DataFrame(rows, columns=["subject", "source", "item", "success_time_s", "ergodic_metric"])
 
 
-def test_mixed_model_on_balanced_data_estimates_the_paired_mean_difference():
-    import statsmodels.formula.api as smf
-
+def test_mixed_model_is_not_applicable_to_a_reconstruction_against_its_own_demos():
     from ergimit.stats.robustness import MIXED_COLUMNS, mixed_model
 
     subjects = [f"S{i:02d}" for i in range(1, 16)]
     m = long_metrics(np.random.default_rng(8), subjects)
     table = mixed_model(m, subjects)
-    assert list(table.columns) == list(MIXED_COLUMNS) and len(table) == 4 * len(COMPARISONS)
-    values = subject_values(m, subjects)
-    paired = compare(values, subjects).set_index(["comparison", "outcome"])
-    rows = table.set_index(["comparison", "outcome", "random_effects"])
-    for c, o in paired.index:     # balanced: the GLS estimate is the difference of the group means
-        for random_effects in ("intercept", "intercept + slope"):
-            assert rows.loc[(c, o, random_effects), "estimate"] == pytest.approx(paired.loc[(c, o), "mean_diff"],
-                                                                                 rel=1e-5, abs=1e-12)
-    assert (table["n_collapsed"] == 0).all() and (table["n_obs"] == 90).all()
-    # the Wald test against statsmodels fitted directly
-    d = m[m.source.isin(["posneg", "demo_pos"])].assign(x=lambda f: (f.source == "posneg").astype(float))
-    ref = smf.mixedlm("success_time_s ~ x", d, groups=d["subject"]).fit(reml=True)
-    row = rows.loc[("posneg_vs_demos", "success_time_s", "intercept")]
-    assert row["se"] == pytest.approx(ref.bse["x"], rel=1e-3) and row["p"] == pytest.approx(ref.pvalues["x"], rel=1e-2)
-    assert row["subject_var"] == pytest.approx(float(ref.cov_re.iloc[0, 0]), rel=1e-3) and np.isnan(row["slope_var"])
-    family = table[table.random_effects == "intercept"]
-    assert family["p_holm"].to_numpy() == pytest.approx(multipletests(family["p"], method="holm")[1])
+    assert list(table.columns) == list(MIXED_COLUMNS) and len(table) == 2 * len(COMPARISONS)
+    rows = table.set_index(["comparison", "outcome"])
+    for c in ("posonly_vs_demos", "posneg_vs_demos"):
+        for o in ("success_time_s", "ergodic_metric"):
+            r = rows.loc[(c, o)]
+            assert r["note"].startswith("not applicable: ") and "learned from the same 3 demo attempts" in r["note"]
+            assert np.isnan(r["estimate"]) and np.isnan(r["p"]) and r["converged"] == ""
+    # the fitted rows carry no raw optimiser messages, and converged is yes only with a usable fit
+    fitted = table[table["model"] != ""]
+    assert set(fitted.comparison) == {"posneg_vs_posonly", "negonly_vs_demos"}
+    for r in fitted.itertuples(index=False):
+        assert "Check mle_retvals" not in r.note and "Retrying" not in r.note
+        assert (r.converged == "yes") == np.isfinite(r.p)
 
 
-def test_mixed_model_with_a_random_slope_has_the_paired_t_standard_error():
-    """Balanced, with the effect varying between subjects: the random-slope model's SE is that of the paired
-    t on subject means (REML = ANOVA estimates), the intercept-only model's is smaller (it ignores that spread)."""
+def test_mixed_model_on_balanced_seeds_has_the_paired_t_estimate_and_standard_error():
+    """posneg vs posonly, balanced, with the effect varying between subjects: the random-slope model's estimate
+    is the paired mean difference and its SE that of the paired t on subject means (REML = ANOVA estimates)."""
     from ergimit.stats.robustness import mixed_model
 
     rng = np.random.default_rng(14)
@@ -247,16 +281,25 @@ def test_mixed_model_with_a_random_slope_has_the_paired_t_standard_error():
     rows = []
     for s in subjects:
         u, v = rng.normal(0, 2), rng.normal(0, 1.5)      # subject level, subject's own effect
-        rows += [(s, "demo_pos", f"s3a{k}", 5 + u + rng.normal(0, 0.3), 0.004) for k in range(3)]
-        rows += [(s, "posonly", str(k), 6 + u + v + rng.normal(0, 0.3), 0.003) for k in range(3)]
+        rows += [(s, "demo_pos", f"s3a{k}", 5 + u + rng.normal(0, 1.0), 0.004 + rng.normal(0, 1e-4)) for k in range(3)]
+        rows += [(s, "posonly", str(k), 6 + u + rng.normal(0, 0.3), 0.003 + rng.normal(0, 1e-4)) for k in range(3)]
+        rows += [(s, "posneg", str(k), 9 + u + v + rng.normal(0, 0.3), 0.002 + rng.normal(0, 1e-4)) for k in range(3)]
+        rows += [(s, "negonly", str(k), 2 + u + v + rng.normal(0, 0.3), 0.005 + rng.normal(0, 1e-4)) for k in range(3)]
     m = pd.DataFrame(rows, columns=["subject", "source", "item", "success_time_s", "ergodic_metric"])
-    table = mixed_model(m, subjects).set_index(["comparison", "outcome", "random_effects"])
+    table = mixed_model(m, subjects).set_index(["comparison", "outcome"])
     values = subject_values(m, subjects).query("outcome == 'success_time_s'")
-    d = (values["posonly"] - values["demos"]).to_numpy()
-    paired_se = d.std(ddof=1) / np.sqrt(d.size)
-    slope = table.loc[("posonly_vs_demos", "success_time_s", "intercept + slope")]
-    assert slope["se"] == pytest.approx(paired_se, rel=1e-3) and slope["slope_var"] > 1.0
-    assert table.loc[("posonly_vs_demos", "success_time_s", "intercept"), "se"] < 0.8 * paired_se
+    d = (values["posneg"] - values["posonly"]).to_numpy()
+    r = table.loc[("posneg_vs_posonly", "success_time_s")]
+    assert r["converged"] == "yes" and r["estimate"] == pytest.approx(d.mean(), rel=1e-5)
+    assert r["se"] == pytest.approx(d.std(ddof=1) / np.sqrt(d.size), rel=1e-3) and r["slope_var"] > 1.0
+    assert r["seed_var"] == pytest.approx(2 * 0.3**2, rel=0.5) and np.isnan(r["attempt_var"])
+    # negonly vs demos: demo attempts a level of their own, so their spread (1.0) is apart from the seeds' (0.3)
+    n = table.loc[("negonly_vs_demos", "success_time_s")]
+    dn = (values["negonly"] - values["demos"]).to_numpy()
+    assert n["estimate"] == pytest.approx(dn.mean(), rel=1e-4)
+    assert n["attempt_var"] == pytest.approx(1.0, rel=0.6) and n["seed_var"] < 0.3
+    fitted = table[table["family"] == "paper"].dropna(subset=["p"])
+    assert fitted["p_holm"].to_numpy() == pytest.approx(multipletests(fitted["p"], method="holm")[1])
 
 
 def test_mixed_model_counts_identical_seeds_once():
@@ -266,16 +309,16 @@ def test_mixed_model_counts_identical_seeds_once():
     m = long_metrics(np.random.default_rng(9), subjects, copies={"S02", "S05"})
     kept, dropped = collapse_copies(m)
     assert dropped == {("S02", "posonly"): 2, ("S05", "posonly"): 2} and len(kept) == len(m) - 4
-    rows = mixed_model(m, subjects).set_index(["comparison", "outcome", "random_effects"])
-    row = rows.loc[("posonly_vs_demos", "success_time_s", "intercept")]
+    rows = mixed_model(m, subjects).set_index(["comparison", "outcome"])
+    row = rows.loc[("posneg_vs_posonly", "success_time_s")]
     assert row["n_obs"] == 12 * 6 - 4 and row["n_collapsed"] == 4
     assert row["collapsed"] == ("S02 posonly: 2 identical copies counted once; "
                                 "S05 posonly: 2 identical copies counted once")
-    assert rows.loc[("posneg_vs_demos", "success_time_s", "intercept"), "n_collapsed"] == 0
+    assert rows.loc[("negonly_vs_demos", "success_time_s"), "n_collapsed"] == 0
     # the same fit as on the data with the copies removed by hand
     by_hand = m.drop(m[(m.subject.isin(["S02", "S05"])) & (m.source == "posonly") & (m["item"] != "0")].index)
-    ref = mixed_model(by_hand, subjects).set_index(["comparison", "outcome", "random_effects"])
-    assert row["estimate"] == pytest.approx(ref.loc[("posonly_vs_demos", "success_time_s", "intercept"), "estimate"])
+    ref = mixed_model(by_hand, subjects).set_index(["comparison", "outcome"])
+    assert row["estimate"] == pytest.approx(ref.loc[("posneg_vs_posonly", "success_time_s"), "estimate"])
 
 
 def attempts_frame(rng, subjects, rates=(0.3, 0.5, 0.7)):
@@ -335,11 +378,11 @@ def test_power_table_against_the_noncentral_t():
     table = power_table(comparisons, 24, alpha=0.05, power=0.8)
     assert list(table.columns) == list(POWER_COLUMNS) and table.loc[0, "comparison"] == "design"
     design = table.iloc[0]
-    assert design["m"] == 8 and design["alpha_holm"] == pytest.approx(0.05 / 8)
-    assert power_by_scipy(design["min_dz_holm"], 24, 0.05 / 8) == pytest.approx(0.8, abs=1e-4)
+    assert design["m"] == 6 and design["alpha_holm"] == pytest.approx(0.05 / 6)   # the paper's six tests
+    assert power_by_scipy(design["min_dz_holm"], 24, 0.05 / 6) == pytest.approx(0.8, abs=1e-4)
     assert power_by_scipy(design["min_dz_unadjusted"], 24, 0.05) == pytest.approx(0.8, abs=1e-4)
     for _, row in table.iloc[1:].iterrows():
-        for col, alpha in (("n_needed_holm", 0.05 / 8), ("n_needed_unadjusted", 0.05)):
+        for col, alpha in (("n_needed_holm", 0.05 / 6), ("n_needed_unadjusted", 0.05)):
             n = row[col]
             assert isinstance(n, int) and n >= 2
             assert power_by_scipy(abs(row["cohen_dz"]), n, alpha) >= 0.8 - 1e-9
@@ -353,7 +396,7 @@ def test_power_table_against_the_noncentral_t():
 
     for dz, n_holm, n_raw in zip([6.0, -9.5, 12.7, 4.5, 5.5], *(big[c].iloc[[0, 1, 2, 6, 7]]
                                                                 for c in ("n_needed_holm", "n_needed_unadjusted"))):
-        for n, alpha in ((n_holm, 0.05 / 8), (n_raw, 0.05)):
+        for n, alpha in ((n_holm, 0.05 / 6), (n_raw, 0.05)):
             assert upper(dz, n, alpha) >= 0.8 and (n == 2 or upper(dz, n - 1, alpha) < 0.8), (dz, n, alpha)
     assert big["n_needed_holm"].iloc[0] == 4   # statsmodels' own solver says 2.88 here
     assert big["n_needed_holm"].iloc[3:6].isna().all() and "d_z = 0" in big["note"].iloc[3]
@@ -369,7 +412,7 @@ def run_ergimit(*args):
     return subprocess.run([sys.executable, "-m", "ergimit", *map(str, args)], capture_output=True, text=True)
 
 
-def test_stats_review_writes_four_deterministic_tables_and_refuses_a_bad_margin(tmp_path):
+def test_stats_review_writes_three_deterministic_tables_and_refuses_a_bad_level(tmp_path):
     import json
 
     from ergimit.study.results import write_metrics
@@ -378,7 +421,7 @@ def test_stats_review_writes_four_deterministic_tables_and_refuses_a_bad_margin(
     m = long_metrics(np.random.default_rng(13), subjects, copies={"S03"})
     write_metrics(tmp_path / "metrics.csv", list(m.itertuples(index=False, name=None)))
     (tmp_path / "study.json").write_text(json.dumps({"subjects": subjects}))
-    names = ("equivalence", "bootstrap", "mixed_model", "power")
+    names = ("bootstrap", "mixed_model", "power")
 
     def review(out, *extra):
         outs = [x for n in names for x in (f"--out-{n.split('_')[0]}", out / f"{n}.csv")]
@@ -393,12 +436,38 @@ def test_stats_review_writes_four_deterministic_tables_and_refuses_a_bad_margin(
     for n in names:
         assert (first / f"{n}.csv").read_bytes() == (second / f"{n}.csv").read_bytes()
     mixed = pd.read_csv(first / "mixed_model.csv")
-    assert mixed.loc[mixed.comparison == "posonly_vs_demos", "n_collapsed"].eq(2).all() and len(mixed) == 16
+    assert mixed.loc[mixed.comparison == "posneg_vs_posonly", "n_collapsed"].eq(2).all() and len(mixed) == 8
+    power = pd.read_csv(first / "power.csv")
+    assert (power["m"] == 6).all()                      # the Holm family: the paper's six tests
     bad = tmp_path / "bad"
     bad.mkdir()
-    r = review(bad, "--margin", "1.5")
+    r = review(bad, "--alpha", "1.5")
     assert r.returncode == 2
-    assert r.stderr.strip() == "ergimit stats-review: error: --margin must be between 0 and 1 (exclusive), got 1.5."
+    assert r.stderr.strip() == "ergimit stats-review: error: --alpha must be between 0 and 1 (exclusive), got 1.5."
+    assert not list(bad.iterdir())
+
+
+def test_stats_writes_the_claims_tables_and_refuses_a_bad_margin(tmp_path):
+    import json
+
+    from ergimit.study.results import write_metrics
+
+    subjects = [f"S{i:02d}" for i in range(1, 9)]
+    m = long_metrics(np.random.default_rng(13), subjects)
+    write_metrics(tmp_path / "metrics.csv", list(m.itertuples(index=False, name=None)))
+    (tmp_path / "study.json").write_text(json.dumps({"subjects": subjects}))
+    outs = ["--out-comparisons", tmp_path / "c.csv", "--out-subjects", tmp_path / "s.csv",
+            "--out-noninferiority", tmp_path / "n.csv"]
+    r = run_ergimit("stats", tmp_path / "metrics.csv", "--validated", tmp_path / "study.json", *outs)
+    assert r.returncode == 0, r.stderr
+    ni = pd.read_csv(tmp_path / "n.csv")
+    assert list(ni.comparison) == ["posonly_vs_demos"] * 2 + ["posneg_vs_expert"] * 2
+    assert ni.loc[ni.comparison == "posneg_vs_expert", "note"].notna().all()   # no expert in this study
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    r = run_ergimit("stats", tmp_path / "metrics.csv", "--validated", tmp_path / "study.json", "--margin", "1.5",
+                    *[bad / o.name if hasattr(o, "name") else o for o in outs])
+    assert r.returncode == 2 and "--margin must be between 0 and 1 (exclusive), got 1.5." in r.stderr
     assert not list(bad.iterdir())
 
 
@@ -429,11 +498,14 @@ def test_table_docs_cover_every_column_and_docs_method_lists_them():
     from ergimit.stats import COMPARISON_COLUMNS, VALUE_COLUMNS
     from ergimit.stats.learning import ATTEMPT_COLUMNS, LEARNING_COLUMNS
     from ergimit.stats.power import POWER_COLUMNS
-    from ergimit.stats.robustness import BOOTSTRAP_COLUMNS, EQUIVALENCE_COLUMNS, MIXED_COLUMNS
+    from ergimit.arm.summary import ARM_TEST_COLUMNS
+    from ergimit.stats.robustness import BOOTSTRAP_COLUMNS, MIXED_COLUMNS, NONINFERIORITY_COLUMNS
+    from ergimit.stats.runs import DENSITY_COLUMNS, RUN_COLUMNS
     from ergimit.stats_docs import table_docs
 
     docs = table_docs()
-    expected = {"comparisons": COMPARISON_COLUMNS, "subjects": VALUE_COLUMNS, "equivalence": EQUIVALENCE_COLUMNS,
+    expected = {"comparisons": COMPARISON_COLUMNS, "subjects": VALUE_COLUMNS, "noninferiority": NONINFERIORITY_COLUMNS,
+                "runs": RUN_COLUMNS, "densities": DENSITY_COLUMNS, "arm_tests": ARM_TEST_COLUMNS,
                 "bootstrap": BOOTSTRAP_COLUMNS, "mixed_model": MIXED_COLUMNS, "learning": LEARNING_COLUMNS,
                 "power": POWER_COLUMNS, "attempts": ATTEMPT_COLUMNS}
     assert set(docs) == set(expected)

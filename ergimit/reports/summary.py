@@ -140,7 +140,11 @@ def causes(claim: Claim, row, values: pd.DataFrame, subjects: list[str]) -> list
     if n >= 5 and b in success:
         from scipy.stats import spearmanr
 
-        res = spearmanr(success.loc[pairs.index, b], gain)
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")     # a constant column gives NaN, which the rules below skip
+            res = spearmanr(success.loc[pairs.index, b], gain)
         rho, p_rho = float(res.statistic), float(res.pvalue)
         if np.isfinite(rho):
             out.append(f"the per-subject gain of {a} over {b} against the success time of {b} (mean "
@@ -259,6 +263,21 @@ def robust(main: Verdict, replicate: Verdict | None) -> Verdict:
         return main
     return Verdict("borderline", f"{main.text()} in the study, {main.numbers}; {replicate.text()} in the replicate, "
                                  f"{replicate.numbers}", main.numbers)
+
+
+def expert_cause(ex_runs: pd.DataFrame, duration: float) -> str:
+    """The likely cause of the expert's shortfall, from its rows of runs.csv."""
+    totals, stays = ex_runs["time_inside_s"].to_numpy(float), ex_runs["longest_stay_s"].to_numpy(float)
+    if not len(totals):
+        return "there is no expert reconstruction"
+    if totals.max() == 0:
+        return "the reconstruction never reaches the upright"
+    if np.median(totals) > 2 * np.median(stays):
+        return (f"the reconstructions reach the upright again and again (median time inside {np.median(totals):.1f} "
+                f"s) but the median longest stay is {np.median(stays):.1f} s: they swing through rather than balance")
+    return (f"the reconstructions reach the upright late (median first entry "
+            f"{np.nanmedian(ex_runs['first_entry_s']):.1f} s) or stay briefly (median longest stay "
+            f"{np.median(stays):.1f} s of the {SUSTAINED * duration:g} s asked)")
 
 
 def negonly_cause(runs: pd.DataFrame | None, densities: pd.DataFrame | None, subjects: list[str],
@@ -450,19 +469,8 @@ def summary_markdown(name: str, subjects: list[str], comparisons: pd.DataFrame, 
                    f"time inside {r.time_inside_s:.1f} s" for r in ex_runs.itertuples(index=False))
                + f" (of {duration:g} s; gaps < {gap:g} s merged; runs.csv).")
     if ex.word != "reproduces":
-        totals, stays = ex_runs["time_inside_s"].to_numpy(float), ex_runs["longest_stay_s"].to_numpy(float)
-        if not len(totals):
-            why = "there is no expert reconstruction"
-        elif totals.max() == 0:
-            why = "the reconstruction never reaches the upright"
-        elif np.median(totals) > 2 * np.median(stays):
-            why = (f"the reconstructions reach the upright again and again (median time inside {np.median(totals):.1f} "
-                   f"s) but the median longest stay is {np.median(stays):.1f} s: they swing through rather than balance")
-        else:
-            why = (f"the reconstructions reach the upright late (median first entry "
-                   f"{np.nanmedian(ex_runs['first_entry_s']):.1f} s) or stay briefly (median longest stay "
-                   f"{np.median(stays):.1f} s of the {SUSTAINED * duration:g} s asked)")
-        failed.append(("the expert definition reconstructs a sustained inversion", ex.text(), [f"likely cause: {why}."]))
+        failed.append(("the expert definition reconstructs a sustained inversion", ex.text(),
+                       [f"likely cause: {expert_cause(ex_runs, duration)} (runs.csv)."]))
     ng_runs = _runs(runs, "negonly", subjects)
     ng_line = (f"- negonly alone can succeed, a held inversion: {_bold_verdict(ng.text())}. "
                + (f"{ng_runs.groupby('subject')['time_inside_s'].max().gt(0).sum()} of {ng_runs['subject'].nunique()} "
