@@ -39,7 +39,7 @@ class Claim:
 
     @property
     def paper(self) -> str:
-        return f"{self.words} (F = {self.F:g}, p = {self.p:g})" if self.p is not None else self.words
+        return f"{self.words} (F = {self.F:g}, p = {self.p:g})" if self.p is not None else f"{self.words} (Fig. 4)"
 
     @property
     def groups(self) -> tuple[str, str]:
@@ -56,8 +56,8 @@ PAPER_CLAIMS = (
     Claim("posneg_vs_demos", "ergodic_metric", "direction", "more ergodic", 1.2, 3.8e-5),
     Claim("posneg_vs_posonly", "success_time_s", "direction", "higher success times", 1.4, 4.9e-7),
     Claim("posneg_vs_posonly", "ergodic_metric", "direction", "more ergodic", 0.79, 0.003),
-    Claim("posneg_vs_expert", "success_time_s", "noninferiority", "comparable to expert task executions (Fig. 4)"),
-    Claim("posneg_vs_expert", "ergodic_metric", "noninferiority", "comparable to expert task executions (Fig. 4)"),
+    Claim("posneg_vs_expert", "success_time_s", "noninferiority", "comparable to expert task executions"),
+    Claim("posneg_vs_expert", "ergodic_metric", "noninferiority", "comparable to expert task executions"),
 )
 OUTCOME_NAMES = {"success_time_s": "success time", "ergodic_metric": "ergodic metric"}
 

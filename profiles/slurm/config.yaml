@@ -37,8 +37,13 @@ set-resources:
   learn_subject:   {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   learn:           {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   reconstruct:     {runtime: 15, mem_mb: 1000, cpus_per_task: 1}
+  reconstruct_replicate: {runtime: 15, mem_mb: 1000, cpus_per_task: 1}   # as reconstruct, other seeds
   evaluate:        {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
+  evaluate_replicate: {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
   stats:           {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+  stats_replicate: {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+  run_stats:       {runtime: 10, mem_mb: 1000, cpus_per_task: 1}   # reads every reconstruction
+  run_stats_replicate: {runtime: 10, mem_mb: 1000, cpus_per_task: 1}
   stats_review:    {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}   # 6-11 s, 260 MB (24 subjects)
   stats_learning:  {runtime: 10, mem_mb: 1000, cpus_per_task: 1}   # 18-37 s, 290 MB (reads every attempt)
   figures:         {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
