@@ -190,13 +190,20 @@ def test_a_bad_study_stops_before_anything_downstream(results, tmp_path):
     ("simulation={subjects: many}", "config simulation.subjects: 'many' is not of type 'integer'"),
     ("selection_count=3", "Additional properties are not allowed ('selection_count' was unexpected)"),
     ("raw_dir=/nonexistent/study", "config raw_dir: '/nonexistent/study' is not a folder"),
-    ("reconstruction={seeds: [0, 1], replicate_seeds: [1, 2]}",
-     "config reconstruction.replicate_seeds: [1] also in reconstruction.seeds"),
 ])
 def test_a_bad_config_gives_one_clear_message(tmp_path, setting, message):
     out = snakemake(tmp_path, "-n", "--cores", "1", "--config", setting)
     assert out.returncode != 0
     assert message in out.stdout + out.stderr
+
+
+def test_a_replicate_must_start_from_other_seeds(tmp_path):
+    config = tmp_path / "overlap.yaml"
+    config.write_text("reconstruction: {seeds: [0, 1], replicate_seeds: [1, 2]}\n")
+    out = snakemake(tmp_path, "-n", "--cores", "1", "--configfile", str(config))
+    assert out.returncode != 0
+    assert ("config reconstruction.replicate_seeds: [1] also in reconstruction.seeds; the replicate must start "
+            "from other perturbed starts.") in out.stdout + out.stderr
 
 
 @pytest.mark.slow

@@ -234,6 +234,8 @@ def mixed_fit(frame: pd.DataFrame, attempts: bool) -> dict:
             return out
     messages = " ".join(str(w.message) for w in caught)
     problems = [text for key, text in FIT_PROBLEMS if key.lower() in messages.lower()]
+    if res.converged and FIT_PROBLEMS[0][1] in problems:   # a first optimiser failed, statsmodels' retry converged
+        problems[problems.index(FIT_PROBLEMS[0][1])] = "converged on statsmodels' second optimiser"
     if not res.converged and FIT_PROBLEMS[0][1] not in problems:
         problems.insert(0, FIT_PROBLEMS[0][1])
     good = res.converged and FIT_PROBLEMS[1][1] not in problems
