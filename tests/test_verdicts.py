@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 from scipy import stats
 
-from ergimit.reports.summary import (HELD, PAPER_CLAIMS, Verdict, direction_verdict, expert_verdict, negonly_cause,
+from ergimit.reports.summary import (HELD, PAPER_CLAIMS, direction_verdict, expert_verdict, negonly_cause,
                                      negonly_verdict, noninferiority_verdict, robust, summary_markdown)
 from ergimit.stats.bayes import jzs_bf10
 
@@ -63,7 +63,8 @@ def test_direction_verdicts():
     # lower is better for the metric: a negative difference favours a
     metric = CLAIMS[("posneg_vs_demos", "ergodic_metric", "direction")]
     assert direction_verdict(metric, row(p_holm=0.01, mean_diff=-1e-3)).word == "reproduces"
-    assert "Wilcoxon Holm p = 0.01" in direction_verdict(metric, row(p_holm=0.01, mean_diff=-1e-3, lead="wilcoxon")).numbers
+    wilcoxon = direction_verdict(metric, row(p_holm=0.01, mean_diff=-1e-3, lead="wilcoxon"))
+    assert "Wilcoxon Holm p = 0.01" in wilcoxon.numbers
 
 
 # ------------------------------------------------------------------------------ non-inferiority
@@ -82,8 +83,9 @@ def test_noninferiority_verdicts():
     none = noninferiority_verdict(EXPERT_TIME_NI, ni_row(p_holm=np.nan, note="no failed attempts to scale the margin"))
     assert none.word == "not testable" and "no failed attempts" in none.why
     # lower is better: a metric difference of +0.8 margins is worse, but within the margin
-    assert noninferiority_verdict(POSONLY_METRIC_NI, ni_row(p_holm=0.2, mean_diff=8e-4, margin=1e-3, bound=1e-3)).word == "partly"
-    assert noninferiority_verdict(POSONLY_METRIC_NI, ni_row(p_holm=0.9, mean_diff=2e-3, margin=1e-3, bound=1e-3)).word == \
+    metric = {"margin": 1e-3, "bound": 1e-3}
+    assert noninferiority_verdict(POSONLY_METRIC_NI, ni_row(p_holm=0.2, mean_diff=8e-4, **metric)).word == "partly"
+    assert noninferiority_verdict(POSONLY_METRIC_NI, ni_row(p_holm=0.9, mean_diff=2e-3, **metric)).word == \
         "does not reproduce"
 
 

@@ -158,7 +158,8 @@ def paired_one_sided(a, b) -> dict:
     res = stats.wilcoxon(nonzero, alternative="greater", zero_method="wilcox")
     out.update(wilcoxon_W=float(res.statistic), p=float(res.pvalue))
     if out["min_p"] >= ALPHA:
-        out["note"] = f"{nonzero.size} untied pairs: the smallest attainable p is {out['min_p']:.3g}, not below {ALPHA:g}"
+        out["note"] = (f"{nonzero.size} untied pairs: the smallest attainable p is {out['min_p']:.3g}, "
+                       f"not below {ALPHA:g}")
     return out
 
 

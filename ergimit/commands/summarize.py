@@ -47,8 +47,10 @@ def run(args) -> int:
     if any(given) and not all(given):
         raise InputError("--replicate-comparisons, --replicate-noninferiority and --replicate-runs go together: "
                          "give all three (the replicate's tables) or none.")
-    replicate = ({"comparisons": table(args.replicate_comparisons), "noninferiority": table(args.replicate_noninferiority),
-                  "runs": table(args.replicate_runs), "seeds": args.replicate_seeds} if all(given) else None)
+    replicate = None
+    if all(given):
+        replicate = {"comparisons": table(args.replicate_comparisons), "runs": table(args.replicate_runs),
+                     "noninferiority": table(args.replicate_noninferiority), "seeds": args.replicate_seeds}
     validated = json.loads(Path(args.validated).read_text())
     arm = "\n\n".join(Path(p).read_text().strip("\n") for p in args.append)
     text = summary_markdown(validated.get("name") or "study", list(validated["subjects"]), table(args.comparisons),

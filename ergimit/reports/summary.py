@@ -20,6 +20,7 @@ import pandas as pd
 
 from ..stats import OUTCOMES
 from ..stats.paired import LEAD_RULE
+from ..stats.runs import FAST
 
 ALPHA = 0.05
 SUSTAINED = 0.5       # fraction of the run: the expert's "sustained inversion" stays this long in the success set
@@ -86,7 +87,8 @@ def rules(duration: float, gap: float, margin_share: float | None = None) -> lis
         f"- \"a comparable to / at least as good as b\" (non-inferiority): a one-sided t test that a is worse than b "
         f"by less than the margin, {share} of what b achieves over the failed attempts (the subjects' negatives), "
         f"Holm over the four such tests: **reproduces** if Holm p < {ALPHA:g}; **partly** if the estimate lies within "
-        "the margin but the test does not show it; **does not reproduce** if a is worse than b by more than the margin.",
+        "the margin but the test does not show it; **does not reproduce** if a is worse than b by more than the "
+        "margin.",
         f"- Stays in the success set: stretches inside it separated by less than {gap:g} s outside are merged "
         "into one stay (a blip of a few samples does not end a balance); time inside is the success time, "
         "unmerged.",
@@ -298,8 +300,9 @@ def negonly_cause(runs: pd.DataFrame | None, densities: pd.DataFrame | None, sub
                        f"close to the uniform term alone ({level:g} x, i.e. 1 / (1 - gamma)): the failures never went "
                        "there, so the definition marks the upright no more than any other state they missed")
     if fast >= 0.5 * success:
-        clauses.append(f"the outer third of the theta_dot box (|theta_dot| >= {2 * top / 3:g} rad/s) keeps "
-                       f"{fast:.2f} x uniform, against {rest:.2f} x over the rest")
+        clauses.append(f"the outer third of the theta_dot box (|theta_dot| >= {FAST * top:g} rad/s) keeps "
+                       f"{fast:.2f} x uniform, against {rest:.2f} x over the rest: {(1 - FAST) * fast:.0%} of the "
+                       "density's mass lies where the pole spins fast")
     outside = d[(d["peak_theta"].abs() >= 0.4) | (d["peak_theta_dot"].abs() >= 0.75)]
     if len(outside) > len(d) / 2:
         clauses.append(f"its peak lies outside the success set for {len(outside)} of {len(d)} subjects (median at "
@@ -308,9 +311,9 @@ def negonly_cause(runs: pd.DataFrame | None, densities: pd.DataFrame | None, sub
                        "uniform)")
     spin, edge = float(r["fast_share"].median()), float(r["edge_share"].median())
     if spin >= 0.25:
-        clauses.append(f"the reconstructions spend a median {spin:.0%} of the run at |theta_dot| >= {2 * top / 3:g} rad/s "
-                       f"({edge:.0%} at the box's edge, |theta_dot| >= {0.9 * top:g}): the controller covers that mass by "
-                       "spinning the pole")
+        clauses.append(f"the reconstructions spend a median {spin:.0%} of the run at |theta_dot| >= "
+                       f"{FAST * top:g} rad/s ({edge:.0%} at the box's edge, |theta_dot| >= {0.9 * top:g}): the "
+                       "controller covers that mass by spinning the pole")
     if not clauses:
         return (f"the reconstructions do not stay in the success set (longest stay {r['longest_stay_s'].max():.1f} s), "
                 "and none of the density checks explains it")
@@ -475,7 +478,8 @@ def summary_markdown(name: str, subjects: list[str], comparisons: pd.DataFrame, 
     ng_line = (f"- negonly alone can succeed, a held inversion: {_bold_verdict(ng.text())}. "
                + (f"{ng_runs.groupby('subject')['time_inside_s'].max().gt(0).sum()} of {ng_runs['subject'].nunique()} "
                   f"subjects' negonly reconstructions enter the success set; longest stay of any seed "
-                  f"{ng_runs['longest_stay_s'].max():.1f} s, longest held to the end {ng_runs['final_stay_s'].max():.1f} s"
+                  f"{ng_runs['longest_stay_s'].max():.1f} s, longest held to the end "
+                  f"{ng_runs['final_stay_s'].max():.1f} s"
                   f" (of {duration:g} s; runs.csv)." if len(ng_runs) else "no negonly reconstruction."))
     if ng.word != "reproduces":
         failed.append(("negonly alone can succeed (a held inversion)", ng.text(),

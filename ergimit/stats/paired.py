@@ -35,8 +35,8 @@ COMPARISONS = (("posonly_vs_demos", "posonly", "demos"), ("posneg_vs_demos", "po
 # the paper's six t tests (§V.A-B): the Holm family; negonly vs demos is descriptive
 PAPER_FAMILY = ("posonly_vs_demos", "posneg_vs_demos", "posneg_vs_posonly")
 SHAPIRO_ALPHA = 0.05
-LEAD_RULE = (f"the Wilcoxon signed-rank test leads where Shapiro-Wilk rejects normal differences (p < {SHAPIRO_ALPHA:g}); "
-             "otherwise the paired t leads")
+LEAD_RULE = (f"the Wilcoxon signed-rank test leads where Shapiro-Wilk rejects normal differences "
+             f"(p < {SHAPIRO_ALPHA:g}); otherwise the paired t leads")
 TEST_FIELDS = ("n_pairs", "mean_a", "mean_b", "mean_diff", "ci_low", "ci_high", "t", "df", "p", "cohen_dz", "bf10",
                "shapiro_W", "shapiro_p", "wilcoxon_W", "wilcoxon_p", "rank_biserial_r", "lead", "p_lead",
                "welch_t", "welch_df", "welch_p")

@@ -127,8 +127,8 @@ def noninferiority(values: pd.DataFrame, subjects: list[str], margin_share: floa
                          "mean_a": float(va.mean()) if va.size else np.nan, "mean_b": mean_b,
                          "mean_diff": float(d.mean()) if d.size else np.nan, "failures": failures, "effect": effect,
                          "margin_share": margin_share, "margin": margin, "bound": -sign * margin,
-                         "ci_low": ci[0], "ci_high": ci[1], "share_needed": (max(0.0, -lb) / effect
-                                                                           if np.isfinite(lb) and effect > 0 else np.nan),
+                         "ci_low": ci[0], "ci_high": ci[1],
+                         "share_needed": max(0.0, -lb) / effect if np.isfinite(lb) and effect > 0 else np.nan,
                          "alpha": alpha, **test})
     table = pd.DataFrame(rows)
     table["p_holm"] = holm(table["p"].to_numpy(float))
