@@ -16,6 +16,7 @@ import yaml
 from numba import njit
 
 from .errors import InputError
+from .yamlio import safe_load, yaml_problem
 
 # ---------------------------------------------------------------------------------------------
 # Compiled kernels. `p` is the parameter vector of the system (see each class's `params`).
@@ -317,9 +318,15 @@ def load_plant(path: str | Path | None = None) -> CartPole | DoubleIntegrator:
     except OSError as exc:
         raise InputError(f"{path}: cannot read the plant file ({exc.strerror}).") from None
     try:
-        spec = yaml.safe_load(text)
+        spec = safe_load(text)
     except yaml.YAMLError as exc:
-        raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]}).") from None
+        raise InputError(f"{path}: {yaml_problem(exc)}.") from None
+    source = str(path)
     if isinstance(spec, dict) and isinstance(spec.get("plant"), dict) and "protocol" in spec:
-        return plant_from_dict(spec["plant"], source=f"{path}: plant")   # a study's study.yaml
-    return plant_from_dict(spec, source=str(path))
+        spec, source = spec["plant"], f"{path}: plant"   # a study's study.yaml
+    if isinstance(spec, dict) and spec.get("system", "cartpole") == "cartpole":
+        missing = [f.name for f in fields(CartPole) if f.name not in spec]
+        if missing:   # a file is the plant as written: no parameter silently taken from the defaults
+            raise InputError(f"{source}: missing plant key {missing[0]!r}; a cart-pole plant file names every "
+                             f"parameter ({', '.join(f.name for f in fields(CartPole))}).")
+    return plant_from_dict(spec, source=source)

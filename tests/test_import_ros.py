@@ -28,8 +28,13 @@ OLD = "%time,field.sys_time,field.theta,field.y,field.dtheta,field.dy,field.sac"
 NEW = "%time,field.sys_time,field.q0,field.q1,field.dq0,field.dq1,field.sac0,field.u0"
 
 
-def ros_trial(n, x0=0.5, placeholder=True, new=True):
-    """Rows of one synthetic trial as the simulator exports them: clock from dt/2, hanging start."""
+_X0 = iter(np.arange(0.5, 2.5, 0.001))
+
+
+def ros_trial(n, x0=None, placeholder=True, new=True):
+    """Rows of one synthetic trial as the simulator exports them: clock from dt/2, hanging start; each trial
+    starts at its own cart position unless `x0` is given (one recording is imported once)."""
+    x0 = float(next(_X0)) if x0 is None else x0
     rows = [[0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.5]] if placeholder and new else []
     for i in range(n):
         st = (i + 0.5) / 60
@@ -57,7 +62,7 @@ def main(monkeypatch):
 
 
 def test_new_export_split_placeholder_and_repeats(tmp_path):
-    first = ros_trial(61)
+    first = ros_trial(61, x0=0.5)
     first.insert(10, list(first[9]))            # a repeated sys_time row
     path = write_ros(tmp_path / "two.csv", [first, ros_trial(31, x0=-1.0)])
     trials = read_ros_export(path)
@@ -65,11 +70,13 @@ def test_new_export_split_placeholder_and_repeats(tmp_path):
     assert [tr.placeholder for tr in trials] == [True, True] and [tr.repeats for tr in trials] == [1, 0]
     assert [tr.first_row for tr in trials] == [3, 66]        # header row 1, placeholder rows 2 and 65
     a, b = trials[0].frame, trials[1].frame
-    assert list(a.columns) == ["t", "theta", "theta_dot", "x", "x_dot", "u"]
+    assert list(a.columns) == ["t", "theta", "theta_dot", "x", "x_dot", "u", "u_rig"]
     assert a["t"].iloc[0] == 0.0 and a["t"].iloc[-1] == pytest.approx(1.0) and b["t"].iloc[0] == 0.0
     assert a["theta"].iloc[0] == pytest.approx(np.pi) and a["x"].iloc[0] == -0.5 and b["x"].iloc[0] == 1.0  # cart axis negated (RIG_SIGN)
     assert (a["theta_dot"] == -0.6).all() and (a["x_dot"] == -0.06).all()  # cart axis negated
     assert a["u"].isna().all()                  # field.u0 is not the acceleration command
+    assert (a["u_rig"] == 0.25).all()           # it is kept as recorded, as u_rig
+    assert [tr.recorded for tr in trials] == [1000, 1000] and [tr.count for tr in trials] == [2, 2]
 
 
 def test_old_export_has_no_placeholder(tmp_path):
@@ -90,9 +97,9 @@ def test_export_errors(tmp_path):
     bad.write_text("time,theta\n1,2\n")
     with pytest.raises(InputError) as exc:
         read_ros_export(bad)
-    assert str(exc.value) == (f"{bad}: not a trep_omni_cart export; the header needs field.sys_time and either "
-                              f"field.theta,field.y,field.dtheta,field.dy or field.q0,field.q1,field.dq0,field.dq1.")
-    path = write_ros(tmp_path / "text.csv", [ros_trial(5)])
+    assert str(exc.value) == (f"{bad}: not an export of the rig's state; the header needs field.sys_time and "
+                              f"field.q0,field.q1,field.dq0,field.dq1 or field.theta,field.y,field.dtheta,field.dy.")
+    path = write_ros(tmp_path / "text.csv", [ros_trial(5, x0=0.5)])
     path.write_text(path.read_text().replace("0.5,", "half,", 1))
     with pytest.raises(InputError) as exc:
         read_ros_export(path)
@@ -106,11 +113,14 @@ def test_import_creates_then_extends_without_clobbering(tmp_path):
     out = tmp_path / "study"
     a = write_ros(tmp_path / "a.csv", [ros_trial(61), ros_trial(61)])
     b = write_ros(tmp_path / "b.csv", [ros_trial(61)])
+    c = write_ros(tmp_path / "c.csv", [ros_trial(61)])
     first = import_ros([a], out, "R01", 1)
     assert [n for _, n in first.trials] == [1, 2]
     before = (out / "trials" / "R01.csv").read_bytes()
     import_ros([b], out, "R01", 1)                       # next free attempt: 3
-    import_ros([b], out, "R01", 2)
+    with pytest.raises(InputError, match="a recording is imported once"):
+        import_ros([b], out, "R01", 2)                   # the same export twice into one subject
+    import_ros([c], out, "R01", 2)
     import_ros([a], out, "R02", 1)
     after = (out / "trials" / "R01.csv").read_bytes()
     assert after.startswith(before)
@@ -138,20 +148,50 @@ def test_attempt_clash_is_refused_and_nothing_is_written(tmp_path):
     assert {p.name: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
 
 
-def test_explicit_protocol_rejects_a_short_trial(tmp_path):
+def test_restarts_are_fragments_and_a_short_last_trial_is_incomplete(tmp_path):
     out = tmp_path / "study"
-    a = write_ros(tmp_path / "a.csv", [ros_trial(61), ros_trial(37)])
-    with pytest.raises(InputError) as exc:
-        import_ros([a], out, "R01", 1, attempt_length=1.0, length_tolerance=0.1)
-    assert str(exc.value) == (f"{a}: trial 2 (rows 65-101) lasts 0.6 s, shorter than attempt_length 1 s "
-                              f"(--attempt-length) minus length_tolerance 0.1 s, yet not shorter than --min-duration "
-                              f"0.5 s, below which a trial is a fragment; raise --min-duration to drop it or give "
-                              f"the attempt length it was recorded with.")
-    assert not out.exists()
-    # the same trial below --min-duration is a fragment: dropped and listed, the protocol unchanged
-    result = import_ros([a], out, "R01", 1, attempt_length=1.0, length_tolerance=0.1, min_duration=0.7)
-    assert [n for _, n in result.trials] == [1] and [tr.index for tr in result.fragments] == [2]
+    a = write_ros(tmp_path / "a.csv", [ros_trial(61), ros_trial(37), ros_trial(61), ros_trial(37)])
+    result = import_ros([a], out, "R01", 1, attempt_length=1.0, length_tolerance=0.1)
+    assert [tr.index for tr, _ in result.trials] == [1, 3]
+    assert [result.dropped[id(tr)] for tr in result.fragments] == [
+        "a fragment: restarted (trial 3 of the same recording follows), 0.600 s of attempt_length 1 s",
+        "incomplete: it stops at 0.600 s, before attempt_length 1 s minus length_tolerance 0.1 s, "
+        "and the protocol does not stop attempts at success"]
     assert result.protocol["attempt_length"] == 1.0 and result.protocol["length_tolerance"] == 0.1
+    # a restart is a fragment whatever its length: a restarted 0.95 s trial under a 1 s +- 0.1 s protocol is not
+    b = write_ros(tmp_path / "b.csv", [ros_trial(58), ros_trial(61)])
+    result = import_ros([b], tmp_path / "other", "R01", 1, attempt_length=1.0, length_tolerance=0.01)
+    assert [tr.index for tr, _ in result.trials] == [2] and [tr.index for tr in result.fragments] == [1]
+
+
+def test_extending_a_study_never_changes_its_protocol(tmp_path):
+    out = tmp_path / "study"
+    import_ros([write_ros(tmp_path / "a.csv", [ros_trial(61)])], out, "R01", 1)
+    before = (out / "study.yaml").read_bytes()
+    short = write_ros(tmp_path / "b.csv", [ros_trial(31), ros_trial(31)])
+    with pytest.raises(InputError) as exc:
+        import_ros([short], out, "R01", 1, attempt_length=0.5)
+    assert str(exc.value) == (f"--attempt-length 0.5: {out / 'study.yaml'} declares attempt_length 1 s; extending "
+                              f"a study keeps its protocol (import into a new folder for attempts of another length).")
+    with pytest.raises(InputError, match=r"no complete attempt among 2 trials; the longest, trial 1, lasts 0.5 s "
+                                         r"of attempt_length 1 s \(the study\)"):
+        import_ros([short], out, "R01", 1)                 # the study's 1 s, never shrunk to fit
+    assert (out / "study.yaml").read_bytes() == before
+
+
+def test_an_attempt_that_ends_at_success_is_an_attempt_where_the_protocol_stops_there(tmp_path):
+    up = ros_trial(31)
+    for r in up[-3:]:
+        r[2], r[4] = 0.1, 0.2                            # the last samples upright, slow
+    a = write_ros(tmp_path / "a.csv", [ros_trial(61)])
+    b = write_ros(tmp_path / "b.csv", [up])
+    plain = import_ros([a, b], tmp_path / "plain", "R01", attempt_length=1.0)
+    assert len(plain.trials) == 1 and "does not stop attempts at success" in plain.dropped[id(plain.fragments[0])]
+    stop = import_ros([a, b], tmp_path / "stop", "R01", attempt_length=1.0, stop_at_success=True)
+    assert [stop.kept_why.get(id(tr), "") for tr, _ in stop.trials] == ["", "ended at success"]
+    assert stop.protocol["stop_at_success"] is True and validate_study(tmp_path / "stop").ok
+    with pytest.raises(InputError, match="stop_at_success True"):
+        import_ros([write_ros(tmp_path / "c.csv", [ros_trial(61)])], tmp_path / "stop", "R01", stop_at_success=False)
 
 
 def float32_trial(seconds, placeholder=True):
@@ -182,11 +222,12 @@ def test_complete_float32_attempts_are_kept_and_restart_fragments_dropped(tmp_pa
         assert protocol["attempt_length"] == 30.0
         assert protocol["length_tolerance"] == (0.0 if "0" in extra else 0.033333)
         assert validate_study(out).attempts == 4
-        dropped = [line for line in printed.splitlines() if "-> dropped, a fragment" in line]
+        dropped = [line for line in printed.splitlines() if "-> dropped" in line]
         assert [line.split(": ")[0] for line in dropped] == [f"{lab / 'a.csv'} trial 1 (rows 3-195)",
                                                            f"{lab / 'day2' / 'b.csv'} trial 2 (rows 1805-2171)",
                                                            f"{lab / 'day2' / 'c.csv'} trial 1 (rows 3-195)"]
-        assert all("shorter than --min-duration 15 s" in line for line in dropped)
+        assert ["restarted" in line for line in dropped] == [True, False, True]
+        assert "incomplete" in dropped[1]
 
 
 def test_validate_names_where_the_tolerance_came_from(tmp_path, main, capsys):
@@ -210,7 +251,7 @@ def test_limits_the_recording_exceeds_are_widened_with_a_note(tmp_path):
     path = write_ros(tmp_path / "fast.csv", [rows])
     result = import_ros([path], tmp_path / "study", "R01", 1)
     assert result.plant["speed_limit"] == 10.0 and result.plant["track_half_length"] == 6.0
-    assert result.notes[0] == (f"{path} (trial 1, t = 0.316667 s): |x_dot| reaches 9.3 m/s, over speed_limit 7 m/s; "
+    assert result.notes[1] == (f"{path} (trial 1, t = 0.316667 s): |x_dot| reaches 9.3 m/s, over speed_limit 7 m/s; "
                                f"study.yaml gets speed_limit: 10 so that the plant describes the rig.")
     assert validate_study(tmp_path / "study").ok
 
@@ -232,7 +273,8 @@ def test_cli_import_then_validate(tmp_path, main, capsys):
     assert main(["import-ros", str(a), "--subject", "R01", "--set", "1", "--out", str(out)]) == 0
     lines = capsys.readouterr().out.splitlines()
     assert lines == [f"{a} trial 1 (rows 3-63): 61 samples, 1.000 s -> set 1, attempt 1 (placeholder row dropped)",
-                     f"{out / 'trials' / 'R01.csv'}: attempts written: 1, fragments dropped: 0; protocol: sets 1, "
+                     f"{out / 'trials' / 'R01.csv'}: attempts written: 1, trials dropped: 0, files skipped: 0; "
+                     f"protocol: sets 1, "
                      f"attempts_per_set 1, attempt_length 1 s, length_tolerance 0.033333 s.",
                      f"{out}: study 'study' is valid: 1 subjects, 1 attempts, 61 rows."]
     assert main(["import-ros", str(a), "--subject", "R01", "--set", "1", "--attempt-start", "1",
@@ -261,37 +303,39 @@ def clock_segments(path):
 
 
 @needs_real
-def test_every_real_recording_imports_in_one_command_without_fragments(tmp_path, main, capsys):
+def test_every_real_recording_imports_in_one_command_by_the_protocol(tmp_path, main, capsys):
     out = tmp_path / "real"
-    assert main(["import-ros", str(REAL), "--subject", "R01", "--out", str(out)]) == 0
+    exports = [str(REAL / "timed-10"), str(REAL / "successes")]
+    assert main(["import-ros", *exports, "--subject", "R01", "--stop-at-success", "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     report = validate_study(out)
     assert report.ok, report.errors
-    # the trials counted from the files: clock fall-backs split a file; shorter than half the most common
-    # trial length (the default --min-duration) is a fragment of a restart
-    files = sorted(REAL.rglob("*.csv"))
-    segments = [d for f in files for d in clock_segments(f)]
-    common = Counter(round(d * 60) for d in segments).most_common()
-    minimum = max(n for n, c in common if c == common[0][1]) / 60 / 2
-    trials = sorted(d for d in segments if d >= minimum)
-    assert minimum == pytest.approx(5.0) and len(trials) == 30 and len(segments) - len(trials) == 4
+    # the trials counted from the files: clock fall-backs split a file; a trial followed by another in its
+    # file is a restart; a last trial shorter than 10 s is an attempt only if it ends in the success set
+    files = sorted(REAL.glob("timed-10/*.csv")) + sorted(REAL.glob("successes/*.csv"))
+    segments = [(f, i, n, d) for f in files for i, d in enumerate(clock_segments(f), 1)
+                for n in [len(clock_segments(f))]]
+    restarts = [s for s in segments if s[1] < s[2] and s[3] < 10 - 0.04]
+    assert len(segments) == 34 and len(restarts) == 3
+    assert printed.count("-> dropped, a fragment: restarted") == 3
+    assert printed.count("-> dropped, incomplete") == 1 and "lazy.csv trial 1 (rows 2-592): 591 samples, 9.833 s" in printed
+    assert printed.count("(ended at success)") == 2 and report.attempts == 30
     frame = read_study(out).trials("R01")
-    durations = sorted(frame.groupby(["set", "attempt"])["t"].max())
-    assert report.attempts == len(trials) and durations == pytest.approx(trials, abs=1e-6)
-    assert min(durations) > minimum                                  # no fragment became an attempt
-    assert printed.count("-> dropped, a fragment") == 4
     config = yaml.safe_load((out / "study.yaml").read_text())
     assert config["protocol"]["length_tolerance"] == pytest.approx(2 / 60, abs=1e-6)   # never widened
-    assert config["protocol"]["attempt_length"] == pytest.approx(min(trials), abs=1e-6)
+    assert config["protocol"]["attempt_length"] == 10.0                                 # never shrunk
     firsts = frame.groupby(["set", "attempt"]).head(1)
     assert (firsts["t"] == 0).all()
     placeholder = (frame["t"] == 0) & (frame["theta"] == 0) & (frame["x"] == 0)
     assert not placeholder.any()
     assert (np.abs(firsts["theta"] - np.pi) < 0.05).all()        # every attempt starts hanging
     assert frame["theta"].min() < -100                           # kept unwrapped (one swing-up spins ~50 turns)
-    assert frame["u"].isna().all()
+    assert frame["u"].isna().all() and frame["u_rig"].notna().any()
     assert config["plant"]["speed_limit"] >= frame["x_dot"].abs().max()
     assert config["plant"]["track_half_length"] == 5.0 and frame["x"].abs().max() < 5.0
+    # the whole shared folder holds the lab folder's bags of the same recordings: refused, nothing written
+    assert main(["import-ros", str(REAL), "--subject", "R01", "--out", str(tmp_path / "twice")]) == 2
+    assert "a recording is imported once" in capsys.readouterr().err and not (tmp_path / "twice").exists()
 
 
 @needs_real
@@ -312,13 +356,14 @@ def test_committed_example_study_validates():
     assert report.ok, report.errors
     assert report.subjects == ["R01"] and report.attempts == 30
     protocol = yaml.safe_load((EXAMPLE / "study.yaml").read_text())["protocol"]
-    assert protocol["length_tolerance"] == 0.033333 and protocol["attempt_length"] < 10.0
+    assert protocol["length_tolerance"] == 0.033333 and protocol["attempt_length"] == 10.0
+    assert protocol["stop_at_success"] is True
 
 
 @needs_real
 def test_committed_example_is_what_the_importer_builds(tmp_path):
     out = tmp_path / "example-real-operator"
-    import_ros([REAL / "timed-10", REAL / "successes"], out, "R01", gzip=True)
+    import_ros([REAL / "timed-10", REAL / "successes"], out, "R01", gzip=True, stop_at_success=True)
     for name in ("study.yaml", "participants.csv", "trials/R01.csv.gz"):
         assert (out / name).read_bytes() == (EXAMPLE / name).read_bytes(), name
 
@@ -387,7 +432,8 @@ def test_a_users_study_runs_its_own_analysis_only(tmp_path):
 @needs_real
 def test_the_imported_real_recordings_are_analysed_by_the_pipeline(tmp_path, main, capsys):
     study = tmp_path / "real"
-    assert main(["import-ros", str(REAL), "--subject", "R01", "--out", str(study)]) == 0
+    assert main(["import-ros", str(REAL / "timed-10"), str(REAL / "successes"), "--subject", "R01",
+                 "--stop-at-success", "--out", str(study)]) == 0
     capsys.readouterr()
     config = tmp_path / "one-set.yaml"          # one set: positives and negatives both from set 1
     config.write_text("selection:\n  positives: {set: 1, count: 3, require_success: true}\n"

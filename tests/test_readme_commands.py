@@ -31,7 +31,8 @@ NOT_RUN = ("python -m pip install", "python -m pytest")
 # placeholder -> value, per program (a snakemake PATH is a study to analyse, an ergimit PATH a new one)
 PLACEHOLDERS = {
     "snakemake": {"PATH": "data/raw/example-real-operator", "OUT": "other-results"},
-    "python": {"PATH": "imported-study", "EXPORTS": "exports", "S": "R01", "COMMAND": "learn"},
+    "python": {"PATH": "imported-study", "EXPORTS": "exports", "LAB-FOLDER": "exports", "S": "R01",
+               "COMMAND": "learn"},
 }
 INTERACTIVE = ("record", "replay")
 LINKED = ("Snakefile", "workflow", "config", "profiles", "data", "docs", "environment.txt")
@@ -88,7 +89,7 @@ def fill(words: list[str], program: str) -> list[str]:
 def exports_folder(work: Path) -> Path:
     """The lab's exports for `import-ros EXPORTS`: the real recordings, else two synthetic trials."""
     if REAL is not None:
-        return REAL
+        return REAL / "lab-folder"
     folder = work / "synthetic-exports"
     folder.mkdir()
     rows = ["%time,field.sys_time,field.theta,field.y,field.dtheta,field.dy,field.sac"]

@@ -5,7 +5,8 @@ A study is a folder:
   (`sets`, `attempts_per_set`, `attempt_length` s, `success: {theta, theta_dot}`, `length_tolerance` s);
 - `participants.csv`: column `subject` (text id) plus any metadata;
 - `trials/<subject>.csv` (or `.csv.gz`, `.parquet`): long format, columns TRIAL_COLUMNS, optional
-  column `label` (`positive` / `negative` for deliberate demonstrations, empty otherwise).
+  column `label` (`positive` / `negative` for deliberate demonstrations, empty otherwise) and optional
+  column `u_rig` (a rig's own recorded command, in the rig's units, where an importer kept it).
 
 This module reads and writes the files and checks their *types* (a number where a number belongs);
 the rules on values (finite, time increasing, protocol, plant limits) live in `validate.py`.
@@ -26,6 +27,7 @@ import yaml
 
 from ..errors import InputError
 from ..trajectories import Trajectory, atomic_write_bytes, atomic_write_text, format_rows
+from ..yamlio import safe_load, yaml_problem  # noqa: F401 (yaml_problem: readers import it from here)
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -33,7 +35,7 @@ if TYPE_CHECKING:
     from ..systems import CartPole
 
 TRIAL_COLUMNS = ("subject", "set", "attempt", "t", "theta", "theta_dot", "x", "x_dot", "u")
-OPTIONAL_TRIAL_COLUMNS = ("label",)
+OPTIONAL_TRIAL_COLUMNS = ("u_rig", "label")
 LABELS = ("", "positive", "negative")
 INTEGER_COLUMNS = ("set", "attempt")
 FLOAT_COLUMNS = ("t", "theta", "theta_dot", "x", "x_dot", "u")
@@ -53,10 +55,11 @@ DEFAULT_PROTOCOL = {
 # ---------------------------------------------------------------------------------------------
 
 
-def write_study_yaml(folder: str | Path, name: str, plant: dict, protocol: dict) -> None:
-    """Write study.yaml (plant parameters as in ergimit/data/cartpole.yaml, without `system`)."""
+def write_study_yaml(folder: str | Path, name: str, plant: dict, protocol: dict, **extra) -> None:
+    """Write study.yaml (plant parameters as in ergimit/data/cartpole.yaml, without `system`; `extra`:
+    the study's other keys, e.g. its design and selection rule, kept as they are)."""
     plant = {k: v for k, v in plant.items() if k != "system"}
-    text = yaml.safe_dump({"name": name, "plant": plant, "protocol": protocol}, sort_keys=False)
+    text = yaml.safe_dump({"name": name, "plant": plant, "protocol": protocol, **extra}, sort_keys=False)
     atomic_write_text(Path(folder) / "study.yaml", text)
 
 
@@ -66,14 +69,15 @@ def subject_ids(n: int) -> list[str]:
 
 
 def format_trial_rows(subject: str, set_: int, attempt: int, t, states, u, label: str | None = None,
-                      header: bool = False) -> str:
+                      header: bool = False, u_rig=None) -> str:
     """CSV text of one attempt in the long trials format (fixed float format: same numbers, same bytes)."""
-    data = np.column_stack([t, states, u])
-    body = format_rows(("t", "theta", "theta_dot", "x", "x_dot", "u"), data).split("\n", 1)[1]
+    extra = () if u_rig is None else ("u_rig",)
+    data = np.column_stack([t, states, u] + ([] if u_rig is None else [u_rig]))
+    body = format_rows(("t", "theta", "theta_dot", "x", "x_dot", "u") + extra, data).split("\n", 1)[1]
     prefix = f"{subject},{int(set_)},{int(attempt)},"
     suffix = "" if label is None else f",{label}"
     lines = [prefix + ln + suffix for ln in body.splitlines()]
-    head = ",".join(TRIAL_COLUMNS + (("label",) if label is not None else ())) + "\n" if header else ""
+    head = ",".join(TRIAL_COLUMNS + extra + (("label",) if label is not None else ())) + "\n" if header else ""
     return head + "\n".join(lines) + "\n"
 
 
@@ -89,13 +93,14 @@ def write_trials(path: str | Path, frame: pd.DataFrame) -> None:
     if kind is None:
         raise InputError(f"{path}: unknown trial file kind; use one of {', '.join(TRIAL_SUFFIXES)}.")
     has_label = "label" in frame.columns
+    has_rig = "u_rig" in frame.columns
     if kind == ".parquet":
-        columns = list(TRIAL_COLUMNS) + (["label"] if has_label else [])
+        columns = list(TRIAL_COLUMNS) + (["u_rig"] if has_rig else []) + (["label"] if has_label else [])
         buf = io.BytesIO()
         frame[columns].reset_index(drop=True).to_parquet(buf, index=False)
         _atomic_write_bytes(path, buf.getvalue())
         return
-    parts = [",".join(TRIAL_COLUMNS + (("label",) if has_label else ())) + "\n"]
+    parts = [",".join(TRIAL_COLUMNS + (("u_rig",) if has_rig else ()) + (("label",) if has_label else ())) + "\n"]
     key = frame["set"].to_numpy(np.int64) * (1 << 32) + frame["attempt"].to_numpy(np.int64)
     starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
     for a, b in zip(starts, np.r_[starts[1:], len(frame)]):
@@ -107,7 +112,8 @@ def write_trials(path: str | Path, frame: pd.DataFrame) -> None:
         parts.append(format_trial_rows(first["subject"], first["set"], first["attempt"],
                                        block["t"].to_numpy(float),
                                        block[["theta", "theta_dot", "x", "x_dot"]].to_numpy(float),
-                                       block["u"].to_numpy(float), label=label))
+                                       block["u"].to_numpy(float), label=label,
+                                       u_rig=block["u_rig"].to_numpy(float) if has_rig else None))
     text = "".join(parts)
     if kind == ".csv":
         atomic_write_text(path, text)
@@ -223,7 +229,7 @@ def read_trials(path: str | Path) -> pd.DataFrame:
                                                             or frame["subject"].iloc[-1] == ""):
         raise InputError(f"{path}: row {len(frame) - 1 + first_row}, the last line, is cut short (no newline "
                          f"at the end, cells missing); the file looks truncated.")
-    for c in INTEGER_COLUMNS + FLOAT_COLUMNS:
+    for c in INTEGER_COLUMNS + FLOAT_COLUMNS + (("u_rig",) if "u_rig" in frame.columns else ()):
         frame[c] = numeric_column(frame[c], path, c, first_row, whole=c in INTEGER_COLUMNS)
     frame.attrs["first_row"] = first_row
     return frame
@@ -324,7 +330,7 @@ def read_study_file(folder: str | Path) -> StudyFile:
     folder = Path(folder)
     path = folder / "study.yaml"
     try:
-        config = yaml.safe_load(path.read_text())
+        config = safe_load(path.read_text())
     except OSError as exc:
         raise InputError(f"{path}: cannot read the study file ({exc.strerror}).") from None
     except yaml.YAMLError as exc:
@@ -346,13 +352,6 @@ def read_study(folder: str | Path) -> Study:
         raise InputError(f"{trials_dir}: the trials folder does not exist.")
     files = {s: paths[0] for s, paths in find_trial_files(trials_dir).items()}
     return Study(folder=folder, config=config, participants=participants, trial_files=files)
-
-
-def yaml_problem(exc: yaml.YAMLError) -> str:
-    """A YAML parse error as 'not valid YAML at line L, column C (problem)'."""
-    mark = getattr(exc, "problem_mark", None)
-    where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-    return f"not valid YAML{where} ({getattr(exc, 'problem', None) or str(exc).splitlines()[0]})"
 
 
 def attempt_trajectory(rows: pd.DataFrame, source: str = "") -> Trajectory:

@@ -18,12 +18,15 @@ import yaml
 
 from ..errors import InputError
 from ..systems import CartPole, plant_from_dict
+from ..yamlio import safe_load
 from .format import (LABELS, TRIAL_COLUMNS, TRIAL_SUFFIXES, find_trial_files, read_table, read_trials,
                      yaml_problem)
 
 PLANT_KEYS = ("mass", "length", "damping", "gravity", "accel_limit", "speed_limit", "track_half_length",
               "sample_rate")
 PROTOCOL_KEYS = ("sets", "attempts_per_set", "attempt_length", "success", "length_tolerance")
+# stop_at_success: an attempt ends when the pole reaches the success set (shorter attempts that end there count)
+OPTIONAL_PROTOCOL_KEYS = ("stop_at_success",)
 SUCCESS_KEYS = ("theta", "theta_dot")
 LIMIT_SLACK = 1e-6   # relative slack on plant limits (float rounding of a value clipped to the limit)
 TIME_SLACK = 1e-9    # s, slack on start times
@@ -127,7 +130,7 @@ def _check_study_yaml(path: Path, report: ValidationReport) -> tuple[CartPole | 
                              f"participants.csv and trials/ (see data/raw/README.md).")
         return None, None
     try:
-        config = yaml.safe_load(path.read_bytes().decode("utf-8"))
+        config = safe_load(path.read_bytes().decode("utf-8"))
     except UnicodeDecodeError as exc:
         report.errors.append(f"{path}: byte {exc.start} is not UTF-8 text; study.yaml must be a UTF-8 YAML file.")
         return None, None
@@ -173,7 +176,9 @@ def _check_protocol(path: Path, spec, report: ValidationReport) -> dict | None:
     if not isinstance(spec, dict):
         report.errors.append(f"{path}: 'protocol' must be a mapping of {', '.join(PROTOCOL_KEYS)}.")
         return None
-    problems = [f"unknown key {k!r}" for k in spec if k not in PROTOCOL_KEYS]
+    problems = [f"unknown key {k!r}" for k in spec if k not in PROTOCOL_KEYS + OPTIONAL_PROTOCOL_KEYS]
+    if not isinstance(spec.get("stop_at_success", False), bool):
+        problems.append(f"stop_at_success must be true or false, got {spec['stop_at_success']!r}")
     problems += [f"missing key {k!r}" for k in PROTOCOL_KEYS if k not in spec]
     for key in ("sets", "attempts_per_set"):
         v = spec.get(key, 1)
@@ -254,7 +259,7 @@ def check_trials(frame: pd.DataFrame, source: str | Path, subject: str, plant: C
     """
     errors: list[str] = []
     warnings: list[str] = [f"{source}: column {c!r} is not part of the format and is ignored."
-                           for c in frame.columns if c not in TRIAL_COLUMNS and c != "label"]
+                           for c in frame.columns if c not in TRIAL_COLUMNS and c not in ("label", "u_rig")]
     r0 = frame.attrs.get("first_row", 2)
     sets = frame["set"].to_numpy(np.int64)
     att = frame["attempt"].to_numpy(np.int64)
@@ -272,7 +277,15 @@ def check_trials(frame: pd.DataFrame, source: str | Path, subject: str, plant: C
         time_ok = _check_time(t, sets, att, r0, at, errors)
         groups = _attempt_groups(sets, att)
         if protocol is not None and time_ok and in_protocol:
-            _check_lengths(t, groups, sets, att, source, r0, protocol, errors, warnings, tolerance_from)
+            ended_up = None
+            if protocol.get("stop_at_success"):
+                theta, theta_dot = frame["theta"].to_numpy(np.float64), frame["theta_dot"].to_numpy(np.float64)
+                last = np.array([g[np.argmax(t[g])] for g in groups])
+                ok = np.isfinite(theta[last]) & np.isfinite(theta_dot[last])
+                wrapped = np.where(ok, (theta[last] + np.pi) % (2 * np.pi) - np.pi, np.inf)
+                ended_up = ok & (np.abs(wrapped) < protocol["success"]["theta"]) & \
+                    (np.abs(np.where(ok, theta_dot[last], np.inf)) < protocol["success"]["theta_dot"])
+            _check_lengths(t, groups, sets, att, source, r0, protocol, errors, warnings, tolerance_from, ended_up)
         _check_units(frame["theta"].to_numpy(np.float64), t, groups, plant, source, warnings)
     if plant is not None:
         _check_limits(frame, plant, lambda i: at(i, finite_t), errors)
@@ -380,13 +393,17 @@ def _check_time(t, sets, att, r0, at, errors) -> bool:
     return not (dup.any() or back.any())
 
 
-def _check_lengths(t, groups, sets, att, source, r0, protocol, errors, warnings, tolerance_from=None) -> None:
-    """Each attempt lasts at least attempt_length - length_tolerance (warn if it starts late or runs long)."""
+def _check_lengths(t, groups, sets, att, source, r0, protocol, errors, warnings, tolerance_from=None,
+                   ended_up=None) -> None:
+    """Each attempt lasts at least attempt_length - length_tolerance, unless the protocol stops attempts at
+    success and it ends in the success set (`ended_up`); warn if one starts late or runs long."""
     length, tol = float(protocol["attempt_length"]), float(protocol["length_tolerance"])
     where = "in study.yaml" if tolerance_from is None else f"(attempt_length in study.yaml, length_tolerance from {tolerance_from})"
     starts = np.array([t[g].min() for g in groups])
     durations = np.array([t[g].max() for g in groups]) - starts
-    short = np.flatnonzero(too_short(durations, length, tol))
+    short = np.flatnonzero(too_short(durations, length, tol) & (True if ended_up is None else ~ended_up))
+    if ended_up is not None:
+        where += ", and it does not end in the success set (stop_at_success)"
     if short.size:
         g = groups[short[0]]
         more = f"; {short.size - 1} more attempts are too short" if short.size > 1 else ""

@@ -11,8 +11,9 @@ plant:
 protocol:
   sets: 1
   attempts_per_set: 30
-  attempt_length: 8.066667
+  attempt_length: 10.0
   success:
     theta: 0.4
     theta_dot: 0.75
   length_tolerance: 0.033333
+  stop_at_success: true
