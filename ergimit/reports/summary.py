@@ -277,15 +277,19 @@ def _mentions(note: str, title: str) -> bool:
 
 def summary_markdown(name: str, subjects: list[str], comparisons: pd.DataFrame, values: pd.DataFrame,
                      expert: dict[int, dict], negonly: dict[str, list[float]], duration: float, gap: float,
-                     arm_text: str = "") -> str:
+                     arm_text: str = "", about: str = "") -> str:
     """The text of results/summary.md; expert: seed -> stays() of the expert's reconstructions; negonly:
-    subject -> longest stays of its negonly reconstructions; arm_text: the arm section, appended."""
+    subject -> longest stays of its negonly reconstructions; arm_text: the arm section, appended; about: what
+    the study is (design, selection rule, participants, expert), printed under the title. A claim the study
+    cannot test (too few pairs) gets no verdict and no cause: it is listed as untested, with why."""
     table, failed = claims_table(comparisons, values, subjects)
+    untested = [(title, v) for title, v, _ in failed if v.startswith("not testable")]
+    failed = [f for f in failed if not f[1].startswith("not testable")]
     expert_line, expert_failed = expert_claim(expert, duration, gap)
     negonly_line, negonly_failed = negonly_claim(negonly, values, subjects, duration)
     failed += [f for f in (expert_failed, negonly_failed) if f is not None]
     failed += arm_failures(arm_text)
-    lines = [f"# Study summary: {name}", "",
+    lines = [f"# Study summary: {name}", "", *([about, ""] if about else []),
              f"{len(subjects)} subjects; reconstructions of {duration:g} s from the hanging start. Our paired t "
              "(same subjects), Holm-adjusted over the 8 tests of the comparisons table, with the Welch t beside it "
              "(how the paper's printed \"F\" values read). Differences are a − b; success time: higher is better, "
@@ -294,10 +298,14 @@ def summary_markdown(name: str, subjects: list[str], comparisons: pd.DataFrame, 
              "## The paper's tests", "", *table, "", "## The expert and negonly", "", expert_line, negonly_line, "",
              "## Claims that do not (fully) reproduce, and likely causes", ""]
     if not failed:
-        lines.append("Every claim reproduces under the rules above.")
+        lines.append("Every claim tested reproduces under the rules above." if untested else
+                     "Every claim reproduces under the rules above.")
     for title, verdict_, why in failed:
         lines.append(f"- **{title}**: {verdict_}.")
         lines += [f"    - {c}" for c in why]
+    if untested:
+        lines += ["", "## Claims this study cannot test", ""]
+        lines += [f"- {title}: {v.replace('not testable (', 'not tested (', 1)}." for title, v in untested]
     excluded = comparisons[comparisons["n_excluded"] > 0]
     if len(excluded):
         lines += ["", "## Excluded subjects", ""]
