@@ -20,9 +20,10 @@ simulation:            # the embedded simulated participants (python -m ergimit 
 expert:                # the simulated expert study (3 optimal-controller positives, 3 deliberate failures)
   seed: 2021
 
-selection:             # the paper's rule: best 3 of set 3 as positives, 3 unsuccessful of set 1 as negatives
-  positives: {set: 3, count: 3, require_success: true}
-  negatives: {set: 1, count: 3}
+# The rule that picks each subject's demonstrations; null: the study's own (selection: in its study.yaml),
+# else the paper's: best 3 of set 3 as positives, 3 unsuccessful of set 1 as negatives. E.g.
+#   --config 'selection={rule: extremes, positives: {set: 1, count: 3}, negatives: {set: 1, count: 3}}'
+selection: null
 
 features:              # the task space (theta, theta_dot): basis order and the theta_dot box
   K: 10

@@ -363,9 +363,14 @@ def test_committed_example_study_validates():
 @needs_real
 def test_committed_example_is_what_the_importer_builds(tmp_path):
     out = tmp_path / "example-real-operator"
-    import_ros([REAL / "timed-10", REAL / "successes"], out, "R01", gzip=True, stop_at_success=True)
-    for name in ("study.yaml", "participants.csv", "trials/R01.csv.gz"):
+    import_ros([REAL / "timed-10", REAL / "successes"], out, "R01", gzip=True, stop_at_success=True,
+               name="example-real-operator")
+    for name in ("participants.csv", "trials/R01.csv.gz"):
         assert (out / name).read_bytes() == (EXAMPLE / name).read_bytes(), name
+    # study.yaml is the importer's, with the study's design and selection rule added by hand (its README)
+    built, committed = (out / "study.yaml").read_text(), (EXAMPLE / "study.yaml").read_text()
+    assert committed.startswith(built.replace("name: example-real-operator", "name: example-real-operator", 1))
+    assert set(yaml.safe_load(committed)) - set(yaml.safe_load(built)) == {"design", "selection"}
 
 
 # --- from a study folder to the trajectories `learn` takes ------------------------------------------------
@@ -431,25 +436,42 @@ def test_a_users_study_runs_its_own_analysis_only(tmp_path):
 
 @needs_real
 def test_the_imported_real_recordings_are_analysed_by_the_pipeline(tmp_path, main, capsys):
+    """A one-session real study, its rule given on the command line (nested config keys), analysed as what it
+    is; the same study without a rule stops before its first job, in one sentence."""
     study = tmp_path / "real"
     assert main(["import-ros", str(REAL / "timed-10"), str(REAL / "successes"), "--subject", "R01",
                  "--stop-at-success", "--out", str(study)]) == 0
     capsys.readouterr()
-    config = tmp_path / "one-set.yaml"          # one set: positives and negatives both from set 1
-    config.write_text("selection:\n  positives: {set: 1, count: 3, require_success: true}\n"
-                      "  negatives: {set: 1, count: 3}\nreconstruction: {duration: 15.0, seeds: [0, 1]}\n")
     results = tmp_path / "results"
-    common = ["--cores", "2", "--configfile", str(config), "--config", f"raw_dir={study}", f"results_dir={results}"]
+    refused = pipeline(tmp_path, "--cores", "2", "--config", f"raw_dir={study}", f"results_dir={results}")
+    assert refused.returncode != 0 and not results.exists()
+    assert (f"{study}/study.yaml: the study has one session (set 1), but the selection rule (the paper's rule, the "
+            f"default) takes positives from set 3; state the study's rule under selection:") in refused.stderr
+    common = ["--cores", "2", "--config", f"raw_dir={study}", f"results_dir={results}",
+              "selection={rule: extremes, positives: {set: 1, count: 3}, negatives: {set: 1, count: 3}}",
+              "reconstruction={duration: 4.0, seeds: [0]}"]
     dry = pipeline(tmp_path, "--dry-run", *common)
     assert dry.returncode == 0, dry.stderr[-3000:]
     assert not [rule for rule in job_counts(dry.stdout) if rule.startswith("arm_")]
     done = pipeline(tmp_path, *common)
     assert done.returncode == 0, done.stderr[-3000:]
     selection = pd.read_csv(results / "selection" / "R01" / "selection.csv", dtype=str, keep_default_na=False)
-    positives = selection[selection["role"] == "positive"]
-    assert len(positives) == 3 and (positives["set"] == "1").all()
-    assert (results / "definitions" / "R01" / "posonly.json").is_file()
+    assert list(selection["rule"]) == ["best_of_set_1"] * 3 + ["worst_of_set_1"] * 3
+    frame = read_study(study).trials("R01")
+    for item in selection.loc[selection["role"] == "negative", "item"]:   # no attempt that ended at the goal
+        rows = frame[frame["attempt"] == int(item.split("a")[1])]
+        assert not (abs(rows["theta"].iloc[-1] % (2 * np.pi)) < 0.4 or abs(rows["theta"].iloc[-1] % (2 * np.pi)) > 2 * np.pi - 0.4)
+    for name in ("posonly", "negonly", "posneg"):
+        assert (results / "definitions" / "R01" / f"{name}.json").is_file()
+        assert (results / "reconstructions" / "R01" / f"{name}_0.csv").is_file()
     metrics = pd.read_csv(results / "metrics.csv", dtype={"subject": str})
     assert {"R01", "expert"} <= set(metrics["subject"])
-    assert (results / "summary.md").read_text().startswith("# Study summary: real")
+    summary = (results / "summary.md").read_text()
+    assert summary.startswith("# Study summary: real\n\nDesign: one session; demonstrations by the rule of the "
+                              "config's selection: positives the 3 best attempts of set 1 by success time, negatives "
+                              "the 3 worst of set 1. Participants: the study folder's recorded participants. The "
+                              "expert is simulated: an optimal controller's demonstrations.")
+    assert "## Claims this study cannot test" in summary and "only 1 subjects" not in summary
+    page = (results / "report" / "expert.html").read_text()
+    assert "This page's subject is the expert" in page and "<b>simulated</b>: an optimal controller" in page
     assert not (results / "arm").exists()

@@ -18,6 +18,8 @@ def add_arguments(p) -> None:
     p.add_argument("--gap", type=float, default=0.2, help="stays separated by less than this (s) count as one")
     p.add_argument("--calibration", default=None, metavar="DIR",
                    help="the calibration folder of a simulated study (its participants are then named simulated)")
+    p.add_argument("--expert", choices=("simulated", "recorded"), default=None,
+                   help="what the expert study is, for the banner (the pipeline's: simulated unless expert_dir is given)")
     p.add_argument("--out", required=True, metavar="PAGE.html")
 
 
@@ -41,7 +43,10 @@ def run(args) -> int:
     i = order.index(selection.subject) if selection.subject in order else -1
     neighbours = (order[i - 1] if i > 0 else None, order[i + 1] if 0 <= i < len(order) - 1 else None)
     kind, calibration = participants(args.calibration)
-    header = banner(read_study_file(args.main_study).name if args.main_study else study.name, kind, calibration)
+    main = read_study_file(args.main_study) if args.main_study else study
+    who = (main.config.get("design") or {}).get("participants")
+    header = banner(main.name, kind, calibration, who=who, expert=args.expert,
+                    page_is_expert=selection.subject == "expert")
     metrics = read_metric_rows(args.metrics, selection.subject)
     page = subject_page(selection, metrics, args.figures, demo_stays, run_stays, neighbours, args.gap, header)
     atomic_write_text(args.out, page)

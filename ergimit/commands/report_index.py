@@ -17,6 +17,8 @@ def add_arguments(p) -> None:
     p.add_argument("--calibration", default=None, metavar="DIR",
                    help="the calibration folder of a simulated study (its participants are then named simulated)")
     p.add_argument("--title", default="Ergodic imitation: the cart-pole study")
+    p.add_argument("--expert", choices=("simulated", "recorded"), default=None,
+                   help="what the expert study is, for the banner (the pipeline's: simulated unless expert_dir is given)")
     p.add_argument("--out", required=True, metavar="index.html")
 
 
@@ -57,7 +59,9 @@ def run(args) -> int:
     values = pd.read_csv(args.values, keep_default_na=False, na_values=[""])
     kind, calibration = participants(args.calibration)
     example = json.loads(Path(args.example).read_text()) if args.example else None
-    header = banner(read_study(args.study).name, kind, calibration, link=False)
+    study = read_study(args.study)
+    header = banner(study.name, kind, calibration, link=False, who=(study.config.get("design") or {}).get("participants"),
+                    expert=args.expert)
     text = index_page(args.title, selections, values, figures, Path(args.summary).read_text(), args.stats, header,
                       example, (calibration, Path(args.calibration)) if calibration else None,
                       out_dir=Path(args.out).parent)

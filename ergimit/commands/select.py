@@ -16,6 +16,9 @@ def add_arguments(p) -> None:
     p.add_argument("--positives", type=int, default=3, help="number of positive demos (default 3)")
     p.add_argument("--negative-set", type=int, default=1, help="set whose unsuccessful attempts are the negatives (default 1)")
     p.add_argument("--negatives", type=int, default=3, help="number of negative demos (default 3)")
+    p.add_argument("--rule", choices=("sets", "extremes", "labels"), default="sets",
+                   help="sets: the paper's (best of the positive set, unsuccessful of the negative set); extremes: "
+                        "best and worst attempts by success time (one session); labels: labelled attempts only")
     p.add_argument("--allow-unsuccessful-positives", action="store_true",
                    help="let an attempt that never entered the success set be a positive")
     p.add_argument("--out-table", required=True, metavar="selection.csv")
@@ -33,7 +36,7 @@ def run(args) -> int:
     if args.subject not in study.subjects:
         raise InputError(f"{study.folder / 'participants.csv'}: no subject {args.subject!r}.")
     rule = SelectionRule(args.positive_set, args.positives, args.negative_set, args.negatives,
-                         require_success=not args.allow_unsuccessful_positives)
+                         require_success=not args.allow_unsuccessful_positives, kind=args.rule)
     selection = select_subject(study, args.subject, rule, args.out_table, args.out_demos)
     for role, note in selection.notes.items():
         print(f"ergimit select: note: {args.subject}: {note}", file=sys.stderr)

@@ -20,6 +20,8 @@ def add_arguments(p) -> None:
                    help="stays in the success set separated by less than this (s) count as one")
     p.add_argument("--append", nargs="*", default=[], metavar="PART.md",
                    help="further sections to append (e.g. results/arm/summary.md; its unmet claims are listed)")
+    p.add_argument("--about", default="", metavar="TEXT",
+                   help="what the study is (design, selection rule, participants, expert), printed under the title")
     p.add_argument("--out", required=True, metavar="summary.md")
 
 
@@ -49,7 +51,7 @@ def run(args) -> int:
     text = summary_markdown(validated.get("name") or Path(args.study).name, list(validated["subjects"]),
                             pd.read_csv(args.comparisons, keep_default_na=False, na_values=[""]),
                             pd.read_csv(args.values, keep_default_na=False, na_values=[""]), expert, negonly,
-                            args.duration, args.gap, arm)
+                            args.duration, args.gap, arm, about=args.about)
     atomic_write_text(args.out, text)
     print(text)
     return 0

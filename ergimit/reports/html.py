@@ -103,18 +103,32 @@ def markdown_html(text: str, shift: int = 1) -> str:
     return f'<div class="md">{body}</div>'
 
 
-def banner(study: str, participants: str, calibration: dict | None, link: bool = True) -> str:
-    """Which study this is and whose participants it has (simulated: with the calibration's result)."""
+def banner(study: str, participants: str, calibration: dict | None, link: bool = True, who: str | None = None,
+           expert: str | None = None, page_is_expert: bool = False) -> str:
+    """Which study this is, whose participants it has (simulated: with the calibration's result; recorded: who,
+    as the study's design says), and what the expert is (`expert`: simulated or recorded); on the expert's own
+    page, that this page's subject is the expert."""
+    expert_text = {"simulated": "The expert's demonstrations are <b>simulated</b>: an optimal controller's swing-ups, "
+                                "not a person's.",
+                   "recorded": "The expert's demonstrations are recordings from the expert study folder."}.get(expert, "")
+    if page_is_expert and expert:
+        lead = f"This page's subject is the expert, not one of the study's participants. {expert_text}"
+        expert_text = ""
+    else:
+        lead = ""
     if participants == "simulated":
         met = sum(bool(t["met"]) for t in calibration["targets"]) if calibration else None
         calib = (f" The model was calibrated against a real operator's recordings: {met} of "
                  f"{len(calibration['targets'])} targets met"
                  + (' (<a href="index.html#calibration">calibration</a>).' if link else ".")) if calibration else ""
-        return (f'<div class="banner simulated" id="banner"><b>Study {esc(study)}.</b> Its participants are '
-                f"<b>simulated</b>: ergimit's model of novice operators learning the cart-pole swing-up, not "
-                f"recordings of people.{calib}</div>")
-    return (f'<div class="banner" id="banner"><b>Study {esc(study)}.</b> Its participants are the study\'s '
-            f"<b>own recorded participants</b> (their recordings in the study folder).</div>")
+        people = (f"Its participants are <b>simulated</b>: ergimit's model of novice operators learning the cart-pole "
+                  f"swing-up, not recordings of people.{calib}")
+        return (f'<div class="banner simulated" id="banner"><b>Study {esc(study)}.</b> '
+                + " ".join(x for x in (lead, people, expert_text) if x) + "</div>")
+    people = ("Its participants are <b>recorded</b>: " + esc(who.rstrip(".")) + "." if who else
+              "Its participants are the study's <b>own recorded participants</b> (their recordings in the study folder).")
+    return (f'<div class="banner" id="banner"><b>Study {esc(study)}.</b> '
+            + " ".join(x for x in (lead, people, expert_text) if x) + "</div>")
 
 
 def notes_html(selection: Selection) -> str:

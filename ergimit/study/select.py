@@ -9,6 +9,9 @@ The rule (sets and counts from the pipeline's config, `SelectionRule`):
 - negatives: the attempts labelled `negative` if the subject has any, otherwise the unlabelled attempts of
   `negative_set` with zero success time; the first `negatives` in (set, attempt) order (the earliest:
   deterministic without a seed, and the paper's "unsuccessful attempts of set 1" of a novice).
+- The `extremes` and `labels` rules (one-session studies; ergimit/study/design.py): the best attempts by success
+  time as positives and the worst, among those not ending in the success set, as negatives; or the labelled
+  attempts only.
 - A role with fewer candidates than its count selects none and records why; the task definitions that need
   it are skipped (`Selection.definitions`), never a crash.
 
@@ -26,7 +29,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InputError
-from ..evaluation import SUCCESS_THETA, SUCCESS_THETA_DOT, success_time
+from ..evaluation import SUCCESS_THETA, SUCCESS_THETA_DOT, inside_success, success_time
 from ..trajectories import atomic_write_text, write_trajectory
 
 if TYPE_CHECKING:   # reading a study needs pandas and the plant (numba); reading a selection does not
@@ -49,6 +52,7 @@ class SelectionRule:
     negative_set: int = 1
     negatives: int = 3
     require_success: bool = True
+    kind: str = "sets"      # sets (the paper's), extremes (one session), labels (see study/design.py)
 
 
 @dataclass(frozen=True)
@@ -60,6 +64,7 @@ class Attempt:
     success_time_s: float
     duration_s: float
     label: str = ""
+    ended_up: bool = False     # its last sample is in the success set (it ended at the goal)
 
     @property
     def item(self) -> str:
@@ -100,6 +105,24 @@ def select(subject: str, attempts: list[Attempt], rule: SelectionRule = Selectio
     labelled_neg = [a for a in ordered if a.label == "negative"]
     unlabelled = [a for a in ordered if a.label == ""]
 
+    if rule.kind == "labels":
+        _take(result, "positive", labelled_pos, rule.positives, "labelled", "attempts labelled positive")
+        _take(result, "negative", labelled_neg, rule.negatives, "labelled", "attempts labelled negative")
+        return result
+    if rule.kind == "extremes":   # one session: the best and the worst attempts by success time
+        pos = [a for a in unlabelled if a.set == rule.positive_set]
+        pool = f"attempts in set {rule.positive_set}"
+        if rule.require_success:
+            pos, pool = [a for a in pos if a.success_time_s > 0], f"successful {pool}"
+        pos = sorted(pos, key=lambda a: -a.success_time_s)
+        _take(result, "positive", pos, rule.positives, f"best_of_set_{rule.positive_set}", pool)
+        chosen = {a.item for a in result.positives}
+        # an attempt that ended at the goal (a protocol that stops at success) is no "what not to do"
+        neg = sorted((a for a in unlabelled if a.set == rule.negative_set and a.item not in chosen
+                      and not a.ended_up), key=lambda a: a.success_time_s)
+        _take(result, "negative", neg, rule.negatives, f"worst_of_set_{rule.negative_set}",
+              f"other attempts in set {rule.negative_set} that do not end in the success set")
+        return result
     if labelled_pos:
         pos, how, pool = labelled_pos, "labelled", "attempts labelled positive"
     else:
@@ -142,7 +165,8 @@ def subject_attempts(study: Study, subject: str):
     for s, a, rows in study.attempts(subject):
         labels = set(rows["label"]) if "label" in rows.columns else {""}
         traj = attempt_trajectory(rows, source=f"{study.folder}: {subject} set {s} attempt {a}")
-        yield Attempt(s, a, success_time(traj, theta, theta_dot), traj.duration, labels.pop()), traj
+        ended = bool(inside_success(traj.states[-1:, 0], traj.states[-1:, 1], theta, theta_dot)[0])
+        yield Attempt(s, a, success_time(traj, theta, theta_dot), traj.duration, labels.pop(), ended), traj
 
 
 def select_subject(study: Study, subject: str, rule: SelectionRule, out_table: str | Path,

@@ -144,8 +144,16 @@ def _check_study_yaml(path: Path, report: ValidationReport) -> tuple[CartPole | 
         if key not in config:
             report.errors.append(f"{path}: missing key {key!r}; study.yaml needs name, plant and protocol.")
     for key in config:
-        if key not in ("name", "plant", "protocol"):
+        if key not in ("name", "plant", "protocol", "design", "selection"):
             report.warnings.append(f"{path}: key {key!r} is not part of the format and is ignored.")
+    if "design" in config or "selection" in config:
+        from .design import RuleError, check_design, rule_from_spec
+        try:
+            check_design(config, str(path))
+            if "selection" in config:
+                rule_from_spec(config["selection"], f"{path}: selection")
+        except RuleError as exc:
+            report.errors.append(str(exc))
     report.name = str(config.get("name", ""))
     plant = _check_plant(path, config.get("plant"), report) if "plant" in config else None
     protocol = _check_protocol(path, config.get("protocol"), report) if "protocol" in config else None

@@ -14,9 +14,20 @@ from ergimit.study.select import EXPERT, EXPERT_DEFINITIONS, SUBJECT_DEFINITIONS
 
 
 def check_config():
-    """Validate the config against the schema (filling defaults); a broken rule is one sentence."""
+    """Validate the config against the schema (filling defaults); a broken rule is one sentence. Values
+    nested in a mapping given by --config arrive as strings: they are typed by the schema first."""
+    import yaml
+
+    from ergimit.config_values import coerce
+
+    with open(Path(workflow.basedir) / "workflow" / "schemas" / "config.schema.yaml") as fh:
+        schema = yaml.safe_load(fh)
+    typed = coerce(dict(config), schema)
+    config.clear()
+    config.update({k: v for k, v in typed.items() if not (k == "selection" and v is None)})
     try:
         validate(config, "../schemas/config.schema.yaml")
+        config.setdefault("selection", None)    # null: the study's rule (the schema fills no defaults into null)
     except WorkflowError as exc:
         error = exc.__context__  # the jsonschema ValidationError that snakemake re-raised
         if not hasattr(error, "absolute_path"):
@@ -131,10 +142,81 @@ def learn_arguments_from_results(wildcards, input):
                     for arg in learn_arguments(wildcards, input).split(" ") if arg)
 
 
-def selection_arguments():
-    pos, neg = config["selection"]["positives"], config["selection"]["negatives"]
-    return (f"--positive-set {pos['set']} --positives {pos['count']} --negative-set {neg['set']} "
-            f"--negatives {neg['count']}" + ("" if pos["require_success"] else " --allow-unsuccessful-positives"))
+def study_selection_rule():
+    """The study's selection rule (the config's, else its study.yaml's, else the paper's), checked against
+    what the study holds before any job runs: a rule it cannot follow stops the run with one sentence."""
+    from ergimit.study.design import RuleError, check_design, check_rule, study_rule
+    from ergimit.study.format import read_study_file
+
+    if config["raw_dir"] is None:      # the simulated study: its sets are the config's
+        study, path = {"protocol": {"sets": config["simulation"]["sets"],
+                                    "attempts_per_set": config["simulation"]["attempts"]}}, "config simulation"
+        labelled = None
+    else:
+        path = f"{config['raw_dir']}/study.yaml"
+        try:
+            study = read_study_file(config["raw_dir"]).config
+        except InputError as exc:
+            raise WorkflowError(f"config raw_dir: {exc}") from None
+        labelled = study_has_labels(config["raw_dir"]) if (study.get("selection") or config["selection"] or
+                                                             {}).get("rule") == "labels" else None
+    try:
+        check_design(study, path)
+        chosen, where = study_rule(study, config["selection"], path)
+        protocol = study.get("protocol") or {}
+        check_rule(chosen, where, int(protocol.get("sets", 1)), int(protocol.get("attempts_per_set", 1)), path,
+                   labelled)
+    except RuleError as exc:
+        raise WorkflowError(str(exc)) from None
+    return chosen, where
+
+
+def study_has_labels(folder):
+    """True if any trials file of the study has a positive or negative label (read only for the labels rule)."""
+    from ergimit.study.format import find_trial_files
+
+    for paths in find_trial_files(Path(folder) / "trials").values():
+        try:
+            table = read_table(paths[0])
+        except InputError:
+            return None        # validate_study names the problem
+        if "label" in table.columns and table["label"].isin(["positive", "negative"]).any():
+            return True
+    return False
+
+
+RULE, RULE_WHERE = study_selection_rule()
+EXPERT_KIND = "recorded" if config["expert_dir"] else "simulated"
+
+
+def study_about():
+    """What the summary says the study is: its design and selection rule, where its participants and its expert
+    come from (one paragraph, from the config and study.yaml; the simulated study's is the config's)."""
+    from ergimit.study.design import describe
+    from ergimit.study.format import read_study_file
+
+    if config["raw_dir"] is None:
+        study = {"protocol": {"sets": config["simulation"]["sets"]},
+                 "design": {"participants": f"{config['simulation']['subjects']} simulated novice operators "
+                                            f"(ergimit's model, calibrated against a real operator), not people"}}
+    else:
+        study = read_study_file(config["raw_dir"]).config
+        study.setdefault("design", {}).setdefault("participants", "the study folder's recorded participants")
+    expert = ("The expert is simulated: an optimal controller's demonstrations." if EXPERT_KIND == "simulated"
+              else f"The expert's demonstrations are recorded ({config['expert_dir']}).")
+    return f"{describe(study, RULE, RULE_WHERE)} {expert}"
+
+
+STUDY_ABOUT = study_about()
+
+
+def selection_arguments(wildcards):
+    """The study's rule as `select` options; the expert's demonstrations are always its labelled ones."""
+    r = RULE
+    if wildcards.subject == EXPERT:
+        return "--rule labels --positives 3 --negatives 3"
+    return (f"--rule {r.kind} --positive-set {r.positive_set} --positives {r.positives} --negative-set "
+            f"{r.negative_set} --negatives {r.negatives}" + ("" if r.require_success else " --allow-unsuccessful-positives"))
 
 
 def sac_arguments():

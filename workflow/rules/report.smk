@@ -17,6 +17,7 @@ rule report:
         subjects=" ".join(ALL_SUBJECTS),
         gap=GAP,
         calibration=CALIBRATION_ARG,
+        expert=EXPERT_KIND,
     log:
         f"{LOGS}/report/{{subject}}.log",
     conda:
@@ -25,7 +26,7 @@ rule report:
         "python -m ergimit report --selection {input.table} --metrics {input.metrics}"
         " --figures {input.demos} {input.definitions} --reconstructions {input.reconstructions}"
         " --study {input.study} --main-study {input.main_study} --subjects {params.subjects} --gap {params.gap}"
-        " {params.calibration} --out {output} > {log} 2>&1"
+        " {params.calibration} --expert {params.expert} --out {output} > {log} 2>&1"
 
 
 rule report_index:
@@ -44,6 +45,7 @@ rule report_index:
         report(f"{R}/report/index.html", caption="../report/index.rst", category="1. Summary"),
     params:
         calibration=CALIBRATION_ARG,
+        expert=EXPERT_KIND,
     log:
         f"{LOGS}/report_index.log",
     conda:
@@ -51,7 +53,8 @@ rule report_index:
     shell:
         "python -m ergimit report-index --pages {input.pages} --selection {input.tables} --values {input.values}"
         " --stats {input.stats} --figures {input.figures} {input.arm_figures} --example {input.example}"
-        " --summary {input.summary} --study {input.study} {params.calibration} --out {output} > {log} 2>&1"
+        " --summary {input.summary} --study {input.study} {params.calibration} --expert {params.expert}"
+        " --out {output} > {log} 2>&1"
 
 
 rule summarize:
@@ -68,6 +71,7 @@ rule summarize:
     params:
         duration=config["reconstruction"]["duration"],
         gap=GAP,
+        about=STUDY_ABOUT,
     log:
         f"{LOGS}/summarize.log",
     conda:
@@ -76,4 +80,4 @@ rule summarize:
         "python -m ergimit summarize --comparisons {input.comparisons} --values {input.values}"
         " --expert-reconstructions {input.expert_reconstructions} --reconstructions {input.reconstructions}"
         " --validated {input.validated} --study {input.study} --duration {params.duration} --gap {params.gap}"
-        " --append {input.arm} --out {output} > {log} 2>&1"
+        " --append {input.arm} --about {params.about:q} --out {output} > {log} 2>&1"

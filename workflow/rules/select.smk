@@ -1,5 +1,6 @@
 """Demonstrations per subject (ergimit/study/select.py): selection.csv and the demos' trajectories.
-A checkpoint: which task definitions a subject gets depends on what it selected."""
+A checkpoint: which task definitions a subject gets depends on what it selected. A subject short of demos
+is said on the console (its notes), not only in the log."""
 
 
 checkpoint select_demos:
@@ -10,11 +11,12 @@ checkpoint select_demos:
         table=f"{R}/selection/{{subject}}/selection.csv",
         demos=directory(f"{R}/selection/{{subject}}/demos"),
     params:
-        rule=selection_arguments(),
+        rule=selection_arguments,
     log:
         f"{LOGS}/select_demos/{{subject}}.log",
     conda:
         ENV
     shell:
         "python -m ergimit select {input.study} --subject {wildcards.subject} {params.rule}"
-        " --out-table {output.table} --out-demos {output.demos} > {log} 2>&1"
+        " --out-table {output.table} --out-demos {output.demos} > {log} 2>&1;"
+        " grep 'ergimit select: note:' {log} >&2 || true"

@@ -37,10 +37,14 @@ properties:
     properties:
       seed: {type: integer, minimum: 0, default: 2021}
   selection:
-    type: object
+    description: >
+      the rule that picks each subject's demonstrations (ergimit/study/design.py); null: the study's own
+      (selection: in its study.yaml), else the paper's (set-3 positives, set-1 negatives)
+    type: [object, "null"]
     additionalProperties: false
-    default: {}
     properties:
+      rule: {enum: [sets, extremes, labels], default: sets,
+             description: "sets: the paper's; extremes: best and worst by success time (one session); labels: labelled only"}
       positives:
         type: object
         additionalProperties: false

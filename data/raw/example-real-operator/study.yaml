@@ -17,3 +17,16 @@ protocol:
     theta_dot: 0.75
   length_tolerance: 0.033333
   stop_at_success: true
+design:
+  sets:
+    1: "one session: the operator's attempts at the swing-up, as recorded"
+  participants: one experienced operator of the lab's rig (a person, recorded)
+selection:
+  rule: extremes
+  positives:
+    set: 1
+    count: 3
+    require_success: true
+  negatives:
+    set: 1
+    count: 3
