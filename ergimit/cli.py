@@ -116,6 +116,17 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
         return text
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse with the project's one error format: `ergimit COMMAND: error: SENTENCE.` on one line, exit 2
+    (not argparse's usage block and its own prefix); `--help` shows the usage."""
+
+    def error(self, message):
+        name = self.prog.split()[-1] if self.prog.split()[-1] in COMMANDS else ""
+        sys.stderr.write(f"ergimit{' ' + name if name else ''}: error: {message.rstrip('.')}; see "
+                         f"{self.prog} --help.\n")
+        sys.exit(2)
+
+
 def _finish(parser: argparse.ArgumentParser) -> None:
     """Give `parser` and its nested sub-parsers the help formatter, and a help line to every defaulted option."""
     parser.formatter_class = HelpFormatter
@@ -143,10 +154,11 @@ def _overview() -> str:
 
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     """The parser; with `only`, just that sub-command's module is imported (fast start-up)."""
-    parser = argparse.ArgumentParser(prog="python -m ergimit", usage="%(prog)s [-h] [--version] COMMAND ...",
+    parser = Parser(prog="python -m ergimit", usage="%(prog)s [-h] [--version] COMMAND ...",
                                      description=_overview(), formatter_class=HelpFormatter)
     parser.add_argument("--version", action="version", version=f"ergimit {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", help=argparse.SUPPRESS)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", help=argparse.SUPPRESS,
+                                parser_class=Parser)
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, prog=f"{parser.prog} {name}", description=help_text, formatter_class=HelpFormatter)
         p.set_defaults(_module=module)
@@ -189,6 +201,9 @@ def main(argv=None) -> int:
         where = exc.filename or "a file"
         print(f"ergimit {args.command}: error: {where}: {exc.strerror or exc}.", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:   # files are written atomically: an interrupted command leaves none half-written
+        print(f"ergimit {args.command}: interrupted; nothing was written.", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

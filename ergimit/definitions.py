@@ -147,12 +147,19 @@ class TaskDefinition:
         if bad.size:
             raise InputError(f"{path}: phi_k[{bad[0]}] is {phi_k[bad[0]]:g}; every coefficient must be a finite "
                              f"number.")
+        huge = np.flatnonzero(np.abs(phi_k) > PHI_K_LIMIT)
+        if huge.size:   # a density's |phi_k| is at most max |F_k| (~1 on these boxes); the controller's cost overflows
+            raise InputError(f"{path}: phi_k[{huge[0]}] is {phi_k[huge[0]]:g}, beyond any task definition's "
+                             f"(|phi_k| <= {PHI_K_LIMIT:g}).")
         if not isinstance(spec.get("provenance", {}), dict):
             raise InputError(f"{path}: provenance must be a mapping.")
         if expect is not None and space.names != expect.names:
             raise InputError(f"{path}: the definition is over {n} dimension(s) ({', '.join(space.names)}); "
                              f"this system needs {len(expect.names)} ({', '.join(expect.names)}).")
         return cls(space, phi_k, spec.get("provenance", {}))
+
+
+PHI_K_LIMIT = 1e6   # far beyond a learned definition's coefficients, far below where the cost overflows
 
 
 def _durations(demos: list[Trajectory]) -> list[float]:

@@ -326,7 +326,8 @@ def load_plant(path: str | Path | None = None) -> CartPole | DoubleIntegrator:
         spec, source = spec["plant"], f"{path}: plant"   # a study's study.yaml
     if isinstance(spec, dict) and spec.get("system", "cartpole") == "cartpole":
         missing = [f.name for f in fields(CartPole) if f.name not in spec]
-        if missing:   # a file is the plant as written: no parameter silently taken from the defaults
+        known = {f.name for f in fields(CartPole)} | {"system"}
+        if missing and all(k in known for k in spec):   # an unknown key is named first (plant_from_dict)   # a file is the plant as written: no parameter silently taken from the defaults
             raise InputError(f"{source}: missing plant key {missing[0]!r}; a cart-pole plant file names every "
                              f"parameter ({', '.join(f.name for f in fields(CartPole))}).")
     return plant_from_dict(spec, source=source)

@@ -60,6 +60,7 @@ def _parse_float(text: str, path, row: int, column: str) -> float:
 def read_text(path: str | Path, what: str = "trajectory file") -> str:
     """A text file's contents, gunzipped if it starts with the gzip magic; unreadable bytes are an InputError."""
     path = Path(path)
+    check_regular(path, what)
     try:
         data = path.read_bytes()
     except OSError as exc:
@@ -78,6 +79,54 @@ def read_text(path: str | Path, what: str = "trajectory file") -> str:
         raise InputError(f"{path}: character {text.index(chr(0))} is a NUL byte; the {what} must be a CSV "
                          f"text file (or gzip-compressed CSV).")
     return text
+
+
+def check_regular(path: Path, what: str = "file") -> None:
+    """Refuse a FIFO, socket or device before opening it (reading one blocks, or never ends)."""
+    import stat
+
+    try:
+        mode = path.stat().st_mode
+    except OSError:
+        return                                           # the reader names a missing file itself
+    if not stat.S_ISREG(mode) and not stat.S_ISDIR(mode):
+        kind = ("a FIFO" if stat.S_ISFIFO(mode) else "a socket" if stat.S_ISSOCK(mode) else "a device")
+        raise InputError(f"{path}: is {kind}, not a regular file; give the {what} as a file.")
+
+
+# Beyond these no cart-pole demonstration goes (a float's garbage, or another unit): |theta| in rad (1600 turns),
+# |theta_dot| rad/s, |x| m, |x_dot| m/s, |u| m/s^2.
+MAGNITUDES = {"theta": 1e4, "theta_dot": 1e3, "x": 1e4, "x_dot": 1e3, "u": 1e5}
+GAP_FACTOR = 10.0     # a clock step this many times the median step is a gap in the recording
+
+
+def check_cartpole(traj: Trajectory, path: Path) -> None:
+    """What a cart-pole trajectory must be to be weighed and evaluated: a clock from t >= 0 without gaps (a demo
+    is weighted by its duration), theta in radians (hanging = pi), magnitudes a cart-pole can have."""
+    t = traj.t
+    if t[0] < 0:
+        raise InputError(f"{path}: row 2: the clock starts at t = {t[0]:g} s; t counts from the start of the "
+                         f"recording (t >= 0).")
+    if len(t) > 2:
+        steps = np.diff(t)
+        median = float(np.median(steps))
+        gap = int(np.argmax(steps))
+        if steps[gap] > GAP_FACTOR * median:
+            raise InputError(f"{path}: rows {gap + 2}-{gap + 3}: the clock jumps {steps[gap]:g} s (from t = "
+                             f"{t[gap]:g} s), {steps[gap] / median:.0f} times its median step of {median:.4g} s; a "
+                             f"recording with a gap is two recordings (a demo is weighted by its duration).")
+    columns = ("t",) + tuple(traj.state_names) + tuple(traj.input_names)
+    data = np.column_stack([traj.states, traj.u])
+    for j, name in enumerate(columns[1:]):
+        v = np.abs(data[:, j])
+        bad = np.flatnonzero(np.isfinite(v) & (v > MAGNITUDES.get(name, np.inf)))
+        if bad.size:
+            raise InputError(f"{path}: row {bad[0] + 2}, column {name!r} is {data[bad[0], j]:g}, beyond any "
+                             f"cart-pole (|{name}| <= {MAGNITUDES[name]:g}); check the file's units.")
+    theta0 = traj.states[0, 0]
+    if abs(abs(theta0) - 180.0) < 30.0:   # hanging +- 30 degrees (in radians: 24 to 33 turns, at a start)
+        raise InputError(f"{path}: row 2, column 'theta' is {theta0:g}: theta looks like degrees; the format "
+                         f"wants radians (hanging = pi, upright = 0).")
 
 
 def read_trajectory(path: str | Path, columns=CARTPOLE_COLUMNS, optional=("u",)) -> Trajectory:
@@ -127,8 +176,11 @@ def read_trajectory(path: str | Path, columns=CARTPOLE_COLUMNS, optional=("u",))
     n_in = sum(1 for c in columns[1:] if c in optional)
     states = data[:, 1: len(columns) - n_in]
     u = data[:, len(columns) - n_in:]
-    return Trajectory(t=t, states=states, u=u, state_names=tuple(columns[1: len(columns) - n_in]),
+    traj = Trajectory(t=t, states=states, u=u, state_names=tuple(columns[1: len(columns) - n_in]),
                       input_names=tuple(columns[len(columns) - n_in:]), source=str(path))
+    if tuple(columns) == CARTPOLE_COLUMNS:
+        check_cartpole(traj, path)
+    return traj
 
 
 def format_rows(columns, data: np.ndarray) -> str:
@@ -139,19 +191,33 @@ def format_rows(columns, data: np.ndarray) -> str:
     return "\n".join(lines) + "\n"
 
 
+def trajectory_text(traj: Trajectory) -> str:
+    """The CSV text `write_trajectory` writes."""
+    columns = ("t",) + tuple(traj.state_names) + tuple(traj.input_names)
+    return format_rows(columns, np.column_stack([traj.t, traj.states, traj.u]))
+
+
 def write_trajectory(path: str | Path, traj: Trajectory) -> None:
     """Write a trajectory CSV atomically (a partial file never looks complete)."""
-    path = Path(path)
-    columns = ("t",) + tuple(traj.state_names) + tuple(traj.input_names)
-    data = np.column_stack([traj.t, traj.states, traj.u])
-    atomic_write_text(path, format_rows(columns, data))
+    atomic_write_text(Path(path), trajectory_text(traj))
 
 
-def check_output(path: str | Path, option: str = "--out") -> Path:
-    """Refuse an output path that cannot be a file (a folder, or under a file) before any work is done."""
+def check_output(path: str | Path, option: str = "--out", inputs=()) -> Path:
+    """Refuse an output path that cannot be a file (a folder, or under a file), or that is one of the command's
+    `inputs` (it would overwrite them), before any work is done."""
+    import os
+
     path = Path(path)
     if path.is_dir():
         raise InputError(f"{option} {path}: is a folder; name a file to write.")
+    if path.exists():
+        for given in inputs:
+            try:
+                if os.path.samefile(path, given):
+                    raise InputError(f"{option} {path}: is also an input of this command ({given}); writing it "
+                                     f"would overwrite it, so name another file.")
+            except OSError:
+                continue
     parent = next((p for p in path.parents if p.exists()), None)
     if parent is not None and not parent.is_dir():
         raise InputError(f"{option} {path}: {parent} is a file, not a folder; name a file in a folder.")

@@ -34,7 +34,9 @@ def test_reconstruct_evaluate_learn_round_trip(upright_csv, tmp_path):
     assert result["success_time_s"] >= 20.0 and not result["left_track"]
     assert result["ergodic_metric"] > 0
     task = tmp_path / "task.json"
-    r = ergimit("learn", upright_csv, "--negative", upright_csv, "--out", task)
+    negative = tmp_path / "negative.csv"         # the same states in another file: allowed (one file is not)
+    negative.write_bytes(upright_csv.read_bytes())
+    r = ergimit("learn", upright_csv, "--negative", negative, "--out", task)
     assert r.returncode == 0, r.stderr
     assert json.loads(task.read_text())["provenance"]["method"] == "posneg"
 

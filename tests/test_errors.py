@@ -36,6 +36,8 @@ ROW = re.compile(r"^\| (?P<case>[^|]+?) \| `(?P<command>[^`]+)` \| (?P<exit>\d) 
 
 def table_rows() -> list[dict]:
     rows = [m.groupdict() for m in map(ROW.match, DOC.read_text().splitlines()) if m]
+    for r in rows:   # a | inside a cell is written \| in the Markdown table
+        r["message"] = r["message"].replace("\\|", "|")
     assert len(rows) >= 20, f"{DOC}: expected the table of bad inputs"
     return rows
 
@@ -76,6 +78,30 @@ def make_files(folder: Path) -> None:
     (folder / "empty-box.json").write_text(json.dumps(spec))
     (folder / "task.json").write_text(json.dumps(upright().to_dict()))
 
+    # clocks, units and magnitudes a cart-pole recording cannot have
+    gap = swing()
+    gap[60:, 0] += 1000.0
+    (folder / "gap.csv").write_text(format_rows(COLUMNS, gap))
+    (folder / "negative-t.csv").write_text(format_rows(COLUMNS, swing() - [100, 0, 0, 0, 0, 0]))
+    (folder / "degrees.csv").write_text(format_rows(COLUMNS, swing() * [1, 180 / math.pi, 180 / math.pi, 1, 1, 1]))
+    huge = swing()
+    huge[30, 1] = 1e300
+    (folder / "huge-theta.csv").write_text(format_rows(COLUMNS, huge))
+    spec = upright().to_dict()
+    spec["phi_k"] = [1e300] * len(spec["phi_k"])
+    (folder / "huge-phi.json").write_text(json.dumps(spec))
+    plant_text = default_plant_path().read_text()
+    (folder / "no-damping.yaml").write_text("\n".join(ln for ln in plant_text.splitlines() if not ln.startswith("damping")))
+    (folder / "twice-damping.yaml").write_text(plant_text + "damping: 0.5\n")
+    ros = ["%time,field.sys_time,field.q0,field.q1,field.dq0,field.dq1,field.sac0,field.u0"]
+    ros += [f"{1000 + i},{(i + 0.5) / 60},{math.pi - 0.001 * i},0.5,0.0,0.0,0.0,0.0" for i in range(121)]
+    (folder / "ros.csv").write_text("\n".join(ros) + "\n")
+    (folder / "ros2.csv").write_text("\n".join(ros).replace(",0.5,", ",0.25,") + "\n")
+    from ergimit.study.import_ros import import_ros
+    import_ros([folder / "ros.csv"], folder / "imported", "R01")
+    (folder / "exported").mkdir()
+    (folder / "exported" / "S01_s1a1.csv").write_text("t,theta,theta_dot,x,x_dot,u\n0.0,3.14,0,0,0,\n")
+
     study = folder / "study"
     (study / "trials").mkdir(parents=True)
     plant = yaml.safe_load(default_plant_path().read_text())
@@ -85,6 +111,10 @@ def make_files(folder: Path) -> None:
     data = swing()
     (study / "trials" / "S01.csv").write_text(
         format_trial_rows("S01", 1, 1, data[:, 0], data[:, 1:5], data[:, 5], header=True))
+    import shutil
+    shutil.copytree(study, folder / "dup-study")
+    text = (study / "study.yaml").read_text()
+    (folder / "dup-study" / "study.yaml").write_text(text.replace("protocol:", "name: again\nprotocol:", 1))
 
 
 @pytest.fixture(scope="module")
@@ -125,6 +155,7 @@ def test_every_row_of_the_table(row, inputs, tmp_path, capsys, monkeypatch):
     work = tmp_path / "work"
     import shutil
     shutil.copytree(inputs, work)
+    os.mkfifo(work / "fifo.csv")            # a FIFO cannot be copied: made in each work folder
     argv = shlex.split(row["command"])
     assert argv[:3] == ["python", "-m", "ergimit"]
     argv = argv[3:]
@@ -148,8 +179,25 @@ def test_the_table_names_every_case_of_the_issue():
     """The doc covers each kind of bad input (a row a kind, at least)."""
     commands = " ".join(r["command"] for r in ROWS)
     for needle in ("good.csv.gz", "binary.csv", "--out a-folder", "--summary a-folder", "one-row.csv",
-                   "--K -3", "--theta-dot-max 0", "nan-phi.json", "repeated-t.csv", "replay study"):
+                   "--K -3", "--theta-dot-max 0", "nan-phi.json", "repeated-t.csv", "replay study",
+                   "gap.csv", "negative-t.csv", "degrees.csv", "huge-theta.csv", "fifo.csv", "/dev/zero",
+                   "--negative good.csv", "--out bad.csv", "--out task.json", "--K 1000", "--seed -1", "--dt 0",
+                   "--horizon -2", "--q nan", "--duration inf", "--duration 1e12", "--duration 0.01", "huge-phi.json",
+                   "no-damping.yaml", "twice-damping.yaml", "dup-study", "import-ros ros.csv", "--out exported"):
         assert needle in commands, needle
+
+
+def test_ctrl_c_ends_with_one_line_and_no_partial_file(inputs, tmp_path, capsys, monkeypatch):
+    import ergimit.control.sac as sac
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(sac, "reconstruct", interrupted)
+    code, out, err = run_in(tmp_path, ["reconstruct", "upright", "--duration", "1", "--out", "run.csv"], capsys,
+                            monkeypatch)
+    assert code == 130 and err == "ergimit reconstruct: interrupted; nothing was written.\n"
+    assert list(tmp_path.iterdir()) == []
 
 
 def test_replay_without_a_display_returns_at_once(inputs):

@@ -361,16 +361,16 @@ def test_values_at_the_limit_pass(study):
 # --- warnings -----------------------------------------------------------------------------------------
 
 
-def test_theta_in_degrees_warns(study):
+def test_theta_in_degrees_is_refused(study):
     for s in ("S01", "S02"):
         path = study / "trials" / f"{s}.csv"
         frame = pd.read_csv(path, dtype={"subject": str})
         frame["theta"] = np.degrees(frame["theta"])
         write_trials(path, frame)
     report = validate_study(study)
-    assert report.ok
+    assert not report.ok
     assert f"{s01(study)}: theta starts near 180 in 4 of 4 attempts; theta looks like degrees, the format " \
-           f"wants radians (hanging = pi)." in report.warnings
+           f"wants radians (hanging = pi)." in report.errors
 
 
 def test_other_sample_rate_warns(study):

@@ -26,7 +26,7 @@ def run(args) -> int:
     from ..errors import InputError
     from ..study.format import attempt_trajectory, read_study
     from ..study.validate import validate_study
-    from ..trajectories import write_trajectory
+    from ..trajectories import atomic_write_text, trajectory_text
 
     if args.attempt is not None and args.set_ is None:
         raise InputError(f"--attempt {args.attempt}: give its --set too (attempts are numbered within a set).")
@@ -54,8 +54,13 @@ def run(args) -> int:
         if out.exists() and not out.is_dir():
             raise InputError(f"--out {out}: is a file; several attempts are written into a folder.")
         targets = [out / file_name(args.subject, s, a) for s, a, _ in attempts]
-    for (s, a, rows), path in zip(attempts, targets):
-        write_trajectory(path, attempt_trajectory(rows))
+    texts = [trajectory_text(attempt_trajectory(rows)) for _, _, rows in attempts]
+    for path, text in zip(targets, texts):   # nothing is overwritten: a file there must already be this attempt
+        if path.exists() and (not path.is_file() or path.read_bytes() != text.encode()):
+            raise InputError(f"--out {path}: exists and holds something else; export writes no file over "
+                             f"another (remove it, or export into a new folder).")
+    for path, text in zip(targets, texts):
+        atomic_write_text(path, text)
     where = targets[0] if len(targets) == 1 else f"{out}/"
     print(f"wrote {where}: {len(targets)} attempt{'s' if len(targets) > 1 else ''} of subject {args.subject} "
           f"(t,theta,theta_dot,x,x_dot,u).")

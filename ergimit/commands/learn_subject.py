@@ -16,6 +16,9 @@ def add_arguments(p) -> None:
     p.add_argument("--negative-weight", type=float, default=0.5, help="gamma in (P - gamma N)/(1 - gamma)")
     p.add_argument("--K", type=int, default=None, help="highest basis order per dimension (default 10)")
     p.add_argument("--theta-dot-max", type=float, default=None, help="theta_dot half-width of the box (rad/s)")
+    p.add_argument("--plant", default=None, metavar="PLANT.yaml|STUDY",
+                   help="the plant the demos were recorded on (a plant YAML, a study folder or its study.yaml); "
+                        "recorded in the definition, where reconstruct takes it from")
     p.add_argument("--out-dir", required=True, metavar="DIR", help="folder for <definition>.json")
 
 
@@ -38,6 +41,8 @@ def run(args) -> int:
         if allowed[name] is not None:
             raise InputError(f"{args.selection}: {selection.subject} cannot learn {name}: {allowed[name]}.")
     space = cartpole_features(args.theta_dot_max, args.K)
+    from .learn import recorded_plant_of
+    plant = recorded_plant_of(args.plant)
     demos = {role: [read_trajectory(p) for p in demo_paths(args.selection, role)]
              for role in {r for name in names for r in plan[name]}}
     out = Path(args.out_dir)
@@ -48,6 +53,8 @@ def run(args) -> int:
         neg = demos["negative"] if "negative" in roles else []
         uniform = "negative" in roles and "positive" not in roles   # negonly: against the uniform distribution
         definition = learn(space, pos, neg, uniform=uniform, negative_weight=args.negative_weight)
+        if plant is not None:
+            definition.provenance["plant"] = plant
         definition.save(out / f"{name}.json")
         print(f"wrote {out / f'{name}.json'}: {definition.provenance['method']} from {len(pos)} positive and "
               f"{len(neg)} negative demos")

@@ -294,7 +294,7 @@ def check_trials(frame: pd.DataFrame, source: str | Path, subject: str, plant: C
                 ended_up = ok & (np.abs(wrapped) < protocol["success"]["theta"]) & \
                     (np.abs(np.where(ok, theta_dot[last], np.inf)) < protocol["success"]["theta_dot"])
             _check_lengths(t, groups, sets, att, source, r0, protocol, errors, warnings, tolerance_from, ended_up)
-        _check_units(frame["theta"].to_numpy(np.float64), t, groups, plant, source, warnings)
+        _check_units(frame["theta"].to_numpy(np.float64), t, groups, plant, source, warnings, errors)
     if plant is not None:
         _check_limits(frame, plant, lambda i: at(i, finite_t), errors)
     if "label" in frame.columns:
@@ -342,13 +342,14 @@ def _check_numbering(sets, att, source, r0, protocol, errors) -> bool:
     return ok
 
 
-def _check_units(theta, t, groups, plant, source, warnings) -> None:
-    """Warn about theta in degrees and a sample rate other than study.yaml's."""
+def _check_units(theta, t, groups, plant, source, warnings, errors=None) -> None:
+    """Refuse theta in degrees; warn about a sample rate other than study.yaml's."""
     theta0 = np.abs(theta[[g[0] for g in groups]])
-    near = np.count_nonzero(np.abs(theta0 - 180.0) < 10.0)
+    near = np.count_nonzero(np.abs(theta0 - 180.0) < 30.0)
     if near > len(groups) / 2:
-        warnings.append(f"{source}: theta starts near 180 in {near} of {len(groups)} attempts; theta "
-                        f"looks like degrees, the format wants radians (hanging = pi).")
+        (errors if errors is not None else warnings).append(
+            f"{source}: theta starts near 180 in {near} of {len(groups)} attempts; theta looks like degrees, the "
+            f"format wants radians (hanging = pi).")
     steps = [np.diff(t[g]) for g in groups if len(g) > 1]
     if plant is None or not steps:
         return

@@ -26,6 +26,7 @@ rule learn_subject:
         out=lambda wildcards, output: from_results(os.path.dirname(output[0])),
         weight=config["learning"]["negative_weight"],
         features=FEATURES,
+        plant=lambda wildcards: os.path.abspath(study_dir(wildcards)),
     log:
         f"{LOGS}/learn/{{subject}}.log",
     conda:
@@ -33,7 +34,8 @@ rule learn_subject:
     shell:
         # from the results folder, as rule learn: the definitions record their demos' paths relative to it
         "(cd {params.results:q} && python -m ergimit learn-subject {params.table} --definitions {params.definitions}"
-        " --negative-weight {params.weight} {params.features} --out-dir {params.out}) > {log} 2>&1"
+        " --negative-weight {params.weight} {params.features} --plant {params.plant:q} --out-dir {params.out})"
+        " > {log} 2>&1"
 
 
 rule learn:
@@ -50,6 +52,7 @@ rule learn:
         weight=config["learning"]["negative_weight"],
         features=FEATURES,
         out=lambda wildcards, output: from_results(output[0]),
+        plant=lambda wildcards: os.path.abspath(study_dir(wildcards)),
     log:
         f"{LOGS}/learn/{{subject}}_{{definition}}.log",
     conda:
@@ -57,4 +60,4 @@ rule learn:
     shell:
         # from the results folder: the definition records its demos' paths relative to it
         "(cd {params.results:q} && python -m ergimit learn {params.demos} --negative-weight {params.weight}"
-        " {params.features} --out {params.out}) > {log} 2>&1"
+        " {params.features} --plant {params.plant:q} --out {params.out}) > {log} 2>&1"
