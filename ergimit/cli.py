@@ -66,7 +66,7 @@ EXAMPLES = {
     "calibrate": "python -m ergimit calibrate results/study --out results/calibration",
     "select": "python -m ergimit select results/study --subject S01 --out-table S01/selection.csv --out-demos S01/demos",
     "learn-subject": "python -m ergimit learn-subject S01/selection.csv --out-dir S01/definitions",
-    "reconstruct-subject": "python -m ergimit reconstruct-subject S01/posneg.json --study results/study --seeds 0 1 "
+    "reconstruct-subject": "python -m ergimit reconstruct-subject S01/posneg.json --plant results/study --seeds 0 1 "
                            "--out S01/reconstructions/posneg",
     "metrics": "python -m ergimit metrics --selection S01/selection.csv --reconstructions S01/reconstructions/posneg "
                "--study results/study --out S01/metrics.csv",
@@ -201,6 +201,11 @@ def main(argv=None) -> int:
         where = exc.filename or "a file"
         print(f"ergimit {args.command}: error: {where}: {exc.strerror or exc}.", file=sys.stderr)
         return 2
+    except BrokenPipeError:     # the reader of our output went away (`| head`): no traceback, no more output
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
     except KeyboardInterrupt:   # files are written atomically: an interrupted command leaves none half-written
         print(f"ergimit {args.command}: interrupted; nothing was written.", file=sys.stderr)
         return 130

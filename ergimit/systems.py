@@ -293,7 +293,7 @@ def plant_from_dict(spec: dict, source: str = "plant") -> CartPole | DoubleInteg
         raise InputError(f"{source}: expected a mapping of plant parameters, got {type(spec).__name__}.")
     spec = dict(spec)
     kind = spec.pop("system", "cartpole")
-    if kind not in _SYSTEMS:
+    if not isinstance(kind, str) or kind not in _SYSTEMS:
         raise InputError(f"{source}: unknown system {kind!r}; known systems are {', '.join(_SYSTEMS)}.")
     cls = _SYSTEMS[kind]
     known = {f.name: f for f in fields(cls)}

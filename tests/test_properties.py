@@ -313,3 +313,144 @@ def test_import_ros(data):
         else:
             code, _, err = run(["validate", out])
             assert code == 0, err
+
+
+# ---------------------------------------------------------------------------------------------
+# The option parser and the YAML readers
+# ---------------------------------------------------------------------------------------------
+
+NASTY = ["-1", "0", "-0", "1", "2", "0.5", "1e300", "-1e300", "nan", "inf", "-inf", "1e-300", "", "x", "3.5e0", "--"]
+# command -> (fixed arguments, {option: values}); values beyond the nasty ones are the option's sensible range
+OPTIONS = {
+    "reconstruct": (["upright", "--duration", "0.5"],
+                    {"--seed": ["0", "7"], "--duration": ["0.2"], "--q": ["10"], "--R": ["0.01"], "--horizon": ["0.5"],
+                     "--dt": ["0.05"], "--replan-every": ["1", "3"], "--controller": ["sac", "sac+ilqr", "nope"]}),
+    "learn": (["good.csv"], {"--K": ["3", "5"], "--theta-dot-max": ["10"], "--negative-weight": ["0.3"],
+                             "--negative": ["good.csv", "other.csv"]}),
+    "evaluate": (["good.csv"], {"--plant": ["plant.yaml", "good.csv", "nope.yaml"]}),
+    "validate": (["study"], {"--tolerance": ["0.1"]}),
+    "export": (["study", "--subject", "S01"], {"--set": ["1", "9"], "--attempt": ["1", "4"]}),
+}
+
+
+@st.composite
+def command_line(draw):
+    name = draw(st.sampled_from(sorted(OPTIONS)))
+    fixed, options = OPTIONS[name]
+    chosen = draw(st.lists(st.sampled_from(sorted(options)), min_size=1, max_size=3, unique=True))
+    argv = [name, *fixed]
+    for option in chosen:
+        argv += [option, draw(st.sampled_from(options[option] + NASTY))]
+    out = draw(st.sampled_from(["out.csv", "good.csv", "study", "task.json"] if name != "validate" else ["v.json"]))
+    argv += ["--summary" if name == "validate" else "--out", out]
+    return argv
+
+
+@settings(SETTINGS, max_examples=60)
+@given(command_line())
+def test_every_option_refuses_what_it_cannot_use_and_overwrites_nothing(argv):
+    """Random option values (negative, zero, huge, NaN, inf, empty, garbage, an input as the output): exit 0,
+    or exit 2 with one-sentence refusals; no input of the command changed, no traceback."""
+    with scratch() as d:
+        (d / "good.csv").write_bytes(trajectory_bytes())
+        (d / "other.csv").write_bytes(trajectory_bytes(91))
+        (d / "task.json").write_bytes(definition_bytes())
+        (d / "plant.yaml").write_text(default_plant_path().read_text())
+        write_study(d / "study", trials_bytes())
+        # the inputs: every file the command line names but its output (writing the output is its job)
+        named = {a for a in argv[:-2]} | {argv[0]}
+        before = {p: p.read_bytes() for p in d.rglob("*") if p.is_file()
+                  and (p.name in named or p.relative_to(d).parts[0] in named)}
+        import os
+        cwd = os.getcwd()
+        os.chdir(d)
+        try:
+            code, _, err = run(argv)
+        finally:
+            os.chdir(cwd)
+        assert "Traceback" not in err
+        assert_clean_refusal_or_success(argv, code, err, d)
+        for path, data in before.items():
+            assert path.read_bytes() == data, f"{argv}: {path.name} was overwritten"
+
+
+def yaml_mutation(draw, valid: dict) -> str:
+    """A YAML text from a valid mapping: a key given twice, a value replaced, a key dropped or added, a scalar
+    for the mapping, or text that is not YAML."""
+    text = yaml.safe_dump(valid, sort_keys=False)
+    kind = draw(st.sampled_from(["twice", "value", "drop", "add", "scalar", "garbage", "nest"]))
+    keys = list(valid)
+    key = draw(st.sampled_from(keys))
+    if kind == "twice":
+        return text + yaml.safe_dump({key: valid[key]}, sort_keys=False)
+    if kind == "value":
+        return yaml.safe_dump({**valid, key: draw(st.sampled_from([None, "x", -1, 0, 1e300, float("nan"), True,
+                                                                   [1, 2], {"a": 1}, ".inf"]))}, sort_keys=False)
+    if kind == "drop":
+        return yaml.safe_dump({k: v for k, v in valid.items() if k != key}, sort_keys=False)
+    if kind == "add":
+        return text + "extra_key: 1\n"
+    if kind == "scalar":
+        return "42\n"
+    if kind == "nest":
+        return yaml.safe_dump({key: valid}, sort_keys=False)
+    return draw(st.sampled_from(["a: [1, 2\n", "key: value: other\n", "\t- x\n", "{\n", "--- !!python/object:os.system\n"]))
+
+
+@st.composite
+def plant_text(draw):
+    return yaml_mutation(draw, yaml.safe_load(default_plant_path().read_text()))
+
+
+@SETTINGS
+@given(plant_text())
+def test_the_plant_reader(text):
+    from ergimit.systems import load_plant
+
+    with scratch() as d:
+        path = d / "plant.yaml"
+        path.write_text(text)
+        try:
+            load_plant(path)
+        except InputError as exc:
+            message = str(exc)
+            assert message.startswith(str(path)) and message.endswith(".") and "\n" not in message
+            event("refused")
+        else:
+            event("accepted")
+
+
+@st.composite
+def study_yaml_text(draw):
+    with scratch() as d:
+        write_study(d / "s", trials_bytes())
+        valid = yaml.safe_load((d / "s" / "study.yaml").read_text())
+    part = draw(st.sampled_from(["top", "plant", "protocol", "selection"]))
+    if part == "top":
+        return yaml_mutation(draw, valid)
+    base = ({"rule": "extremes", "positives": {"set": 1, "count": 1}, "negatives": {"set": 1, "count": 1}}
+            if part == "selection" else valid[part])
+    text = yaml_mutation(draw, base)
+    try:
+        inner = yaml.safe_load(text)
+    except yaml.YAMLError:
+        return text                                      # not YAML: the whole file
+    return yaml.safe_dump({**valid, part: inner}, sort_keys=False)
+
+
+@settings(SETTINGS, max_examples=25)
+@given(study_yaml_text())
+def test_study_yaml_readers(text):
+    """validate and read_study_file on a mutated study.yaml: a valid study or sentences, never a traceback."""
+    from ergimit.study.format import read_study_file
+
+    with scratch() as d:
+        write_study(d / "study", trials_bytes())
+        (d / "study" / "study.yaml").write_text(text)
+        argv = ["validate", d / "study"]
+        code, _, err = run(argv)
+        assert_clean_refusal_or_success(argv, code, err, d)
+        try:
+            read_study_file(d / "study")
+        except InputError as exc:
+            assert "\n" not in str(exc)

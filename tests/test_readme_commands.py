@@ -140,7 +140,7 @@ def run_ergimit(words: list[str], work: Path) -> None:
         args = cli.build_parser(name).parse_args(words[3:])   # the real parser: options exist, values parse
         if name == "record" and words[4] == "cartpole" and not (work / args.out).exists():
             stand_in = run([sys.executable, "-m", "ergimit", "simulate-study", "--out", args.out, "--seed", "1",
-                            "--subjects", "1", "--sets", "1", "--attempts", "3", "--duration", "2"], cwd=work)
+                            "--subjects", "1", "--sets", "3", "--attempts", "2", "--duration", "2"], cwd=work)   # the three sets the recorder runs
             assert stand_in.returncode == 0, stand_in.stderr
         return
     out = run([sys.executable, *words[1:]], cwd=work)

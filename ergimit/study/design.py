@@ -50,8 +50,11 @@ def rule_from_spec(spec, where: str) -> SelectionRule:
         raise RuleError(f"{where}: rule {kind!r} is not one of {', '.join(RULES)}.")
     parts = {}
     for role, keys in (("positives", ("set", "count", "require_success")), ("negatives", ("set", "count"))):
-        part = {**PAPER_RULE[role], **(spec.get(role) or {})}
-        if not isinstance(spec.get(role) or {}, dict) or any(k not in keys for k in part):
+        given = spec.get(role) or {}
+        if not isinstance(given, dict) or any(k not in keys for k in given):
+            raise RuleError(f"{where}: {role} takes {', '.join(keys)}.")
+        part = {**PAPER_RULE[role], **given}
+        if any(k not in keys for k in part):
             raise RuleError(f"{where}: {role} takes {', '.join(keys)}.")
         for k in ("set", "count"):
             v = part[k]

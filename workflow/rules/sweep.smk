@@ -41,7 +41,7 @@ if SWEEP is not None:
         conda:
             ENV
         shell:
-            "python -m ergimit reconstruct-subject {input.definitions} --study {input.study} --seeds {params.seeds}"
+            "python -m ergimit reconstruct-subject {input.definitions} --plant {input.study} --seeds {params.seeds}"
             " --duration {params.duration} {params.sac} --out {output} > {log} 2>&1"
 
     rule sweep_evaluate:
