@@ -181,7 +181,7 @@ def test_the_table_names_every_case_of_the_issue():
     for needle in ("good.csv.gz", "binary.csv", "--out a-folder", "--summary a-folder", "one-row.csv",
                    "--K -3", "--theta-dot-max 0", "nan-phi.json", "repeated-t.csv", "replay study",
                    "gap.csv", "negative-t.csv", "degrees.csv", "huge-theta.csv", "fifo.csv", "/dev/zero",
-                   "--negative good.csv", "--out bad.csv", "--out task.json", "--K 1000", "--seed -1", "--dt 0",
+                   "--negative good.csv", "--out bad.csv", "--out task.json", "--K 5000", "--seed -1", "--dt 0",
                    "--horizon -2", "--q nan", "--duration inf", "--duration 1e12", "--duration 0.01", "huge-phi.json",
                    "no-damping.yaml", "twice-damping.yaml", "dup-study", "import-ros ros.csv", "--out exported"):
         assert needle in commands, needle

@@ -10,9 +10,33 @@ EXAMPLE = "python -m ergimit learn good1.csv good2.csv --negative bad1.csv --neg
 INTERMIXED = "positives"
 
 
-# (K + 1)^2 at most: K = 200 already takes ~40 k coefficients per sample (the study uses K = 10)
-MAX_COEFFICIENTS = 201 ** 2
-CHUNK = 1000      # samples the basis is evaluated on at once (an estimate's unit, not a setting)
+# Learning evaluates the (K + 1)^2 basis functions on every sample of a demo at once. Measured (learn on one
+# 2001-sample demo, /usr/bin/time): K = 100: 0.51 GB, 5.7 s; K = 200: 1.93 GB, 15.7 s; i.e. about 24 bytes and
+# 2e-7 s per sample and coefficient (the issue's K = 1000 on a 121-sample demo: 2.9 GB, 16 s).
+BYTES_PER_SAMPLE_COEFFICIENT = 24
+SECONDS_PER_SAMPLE_COEFFICIENT = 2e-7
+
+
+def check_size(K: int, rows: list[int]) -> None:
+    """Refuse a basis whose memory estimate exceeds the memory available; say so when it will take a while."""
+    import os
+    import sys
+
+    from ..errors import InputError
+
+    coefficients = (K + 1) ** 2
+    need = BYTES_PER_SAMPLE_COEFFICIENT * max(rows, default=0) * coefficients
+    try:
+        available = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        available = None
+    if available is not None and need > available:
+        raise InputError(f"--K {K}: {coefficients} coefficients over the {max(rows)} samples of the longest demo would "
+                         f"need about {need / 2**30:.3g} GiB, more than the memory available; the study uses K = 10.")
+    seconds = SECONDS_PER_SAMPLE_COEFFICIENT * sum(rows) * coefficients
+    if seconds > 3:
+        print(f"ergimit learn: K = {K}: {coefficients} coefficients over {sum(rows)} samples, about {seconds:.0f} s "
+              f"and {need / 2**30:.2g} GiB ...", file=sys.stderr, flush=True)
 
 
 def _same_file(positives, negatives):
@@ -65,10 +89,6 @@ def run(args) -> int:
     space = cartpole_features(args.theta_dot_max, args.K)
     if not 0.0 <= args.negative_weight < 1.0:
         raise InputError(f"--negative-weight {args.negative_weight:g}: gamma must be in [0, 1).")
-    if (args.K + 1) ** 2 > MAX_COEFFICIENTS:
-        raise InputError(f"--K {args.K}: (K + 1)^2 = {(args.K + 1) ** 2} coefficients a demo sample would need about "
-                         f"{(args.K + 1) ** 2 * 8 * CHUNK / 2**30:.1f} GiB at once and minutes of work; the study uses "
-                         f"K = 10, and K <= {int(MAX_COEFFICIENTS ** 0.5) - 1} is allowed.")
     same = _same_file(args.positives, args.negative)
     if same:
         raise InputError(f"{same[1]}: the same file as the positive {same[0]}; a demonstration is either what to do "
@@ -77,6 +97,7 @@ def run(args) -> int:
     check_output(args.out, inputs=[*args.positives, *args.negative])
     pos = [read_trajectory(f) for f in args.positives]
     neg = [read_trajectory(f) for f in args.negative]
+    check_size(args.K, [len(d.t) for d in pos + neg])
     definition = learn(space, pos, neg, uniform=args.uniform, negative_weight=args.negative_weight)
     if plant is not None:
         definition.provenance["plant"] = plant
