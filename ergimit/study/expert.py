@@ -112,4 +112,8 @@ def write_expert_study(folder: str | Path, seed: int, plant: CartPole | None = N
     with study_folder(folder) as tmp:
         write_trials(tmp / "trials" / f"{SUBJECT}{suffix}", frame)
         write_participants(tmp, pd.DataFrame({"subject": [SUBJECT], "demonstrations": ["; ".join(demos)]}))
-        write_study_yaml(tmp, name or f"expert-seed{seed}", plant.to_dict(), EXPERT_PROTOCOL)
+        write_study_yaml(tmp, name or f"expert-seed{seed}", plant.to_dict(), EXPERT_PROTOCOL,
+                         design={"sets": {1: "the expert's demonstrations: 3 optimal, 3 deliberate failures"},
+                                 "participants": "a simulated expert (an optimal controller), not a person"},
+                         selection={"rule": "labels", "positives": {"set": 1, "count": 3, "require_success": True},
+                                    "negatives": {"set": 1, "count": 3}})

@@ -180,7 +180,12 @@ def write_simulated_study(folder: str | Path, seed: int, n_subjects: int = 24, p
             for job in jobs:
                 _write_participant(*job)
         write_participants(tmp, participants_table(participants))
-        write_study_yaml(tmp, name or f"simulated-seed{seed}", plant.to_dict(), protocol)
+        sets = int(protocol["sets"])
+        described = {1: "first session: novices' attempts"} if sets >= 1 else {}
+        described.update({k: "a later session of the same participants" for k in range(2, sets + 1)})
+        design = {"sets": described, "participants": f"{n_subjects} simulated novice operators (ergimit's model of "
+                                                     f"learning the swing-up), not people"}
+        write_study_yaml(tmp, name or f"simulated-seed{seed}", plant.to_dict(), protocol, design=design)
     return participants
 
 
