@@ -146,18 +146,30 @@ def _check_study_yaml(path: Path, report: ValidationReport) -> tuple[CartPole | 
     for key in config:
         if key not in ("name", "plant", "protocol", "design", "selection"):
             report.warnings.append(f"{path}: key {key!r} is not part of the format and is ignored.")
-    if "design" in config or "selection" in config:
-        from .design import RuleError, check_design, rule_from_spec
-        try:
-            check_design(config, str(path))
-            if "selection" in config:
-                rule_from_spec(config["selection"], f"{path}: selection")
-        except RuleError as exc:
-            report.errors.append(str(exc))
     report.name = str(config.get("name", ""))
     plant = _check_plant(path, config.get("plant"), report) if "plant" in config else None
     protocol = _check_protocol(path, config.get("protocol"), report) if "protocol" in config else None
+    if protocol is not None:
+        _check_design(path, config, protocol, report)
     return plant, protocol
+
+
+def _check_design(path: Path, config: dict, protocol: dict, report: ValidationReport) -> None:
+    """design and selection (optional) against the protocol: a study's rule that takes demonstrations from a set
+    it does not have, or more than a set holds, is an error."""
+    from .design import RuleError, check_design, check_rule, study_rule
+
+    try:
+        check_design(config, str(path))
+    except RuleError as exc:
+        report.errors.append(str(exc))
+    if "selection" not in config:
+        return                   # the pipeline checks the paper's rule, or the rule its config names, at start-up
+    try:
+        rule, where = study_rule(config, None, str(path))
+        check_rule(rule, where, int(protocol["sets"]), int(protocol["attempts_per_set"]), str(path))
+    except RuleError as exc:
+        report.errors.append(str(exc))
 
 
 def _check_plant(path: Path, spec, report: ValidationReport) -> CartPole | None:
