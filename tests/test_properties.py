@@ -454,3 +454,38 @@ def test_study_yaml_readers(text):
             read_study_file(d / "study")
         except InputError as exc:
             assert "\n" not in str(exc)
+
+
+@st.composite
+def rig_text(draw):
+    from ergimit.study.rig import default_profile_path
+
+    valid = yaml.safe_load(default_profile_path().read_text())
+    part = draw(st.sampled_from(["top", "state", "start", "files"]))
+    if part == "top":
+        return yaml_mutation(draw, valid)
+    text = yaml_mutation(draw, valid[part])
+    try:
+        inner = yaml.safe_load(text)
+    except yaml.YAMLError:
+        return text
+    return yaml.safe_dump({**valid, part: inner}, sort_keys=False)
+
+
+@SETTINGS
+@given(rig_text())
+def test_the_rig_profile_reader(text):
+    """A mutated rig profile is read or refused in one sentence naming the file (never a traceback)."""
+    from ergimit.study.rig import load_profile
+
+    with scratch() as d:
+        path = d / "rig.yaml"
+        path.write_text(text)
+        try:
+            load_profile(path)
+        except InputError as exc:
+            assert str(exc).startswith(f"{path}") or str(exc).startswith(f"--rig {path}")
+            assert "\n" not in str(exc)
+            event("refused")
+        else:
+            event("accepted")

@@ -87,8 +87,20 @@ def load_profile(path: str | Path | None = None) -> RigProfile:
     sign = state.get("sign", {}) or {}
     if not isinstance(sign, dict) or any(v not in (1, -1) for v in sign.values()):
         raise InputError(f"{path}: state: sign must map columns to 1 or -1.")
+    if any(c not in MAPPED_COLUMNS for c in sign):
+        raise InputError(f"{path}: state: sign maps columns among {', '.join(MAPPED_COLUMNS)} to 1 or -1.")
     start = spec.get("start") or {}
+    if start and not (isinstance(start, dict) and isinstance(start.get("topic"), str) and
+                      isinstance(start.get("field"), str) and isinstance(start.get("value"), (int, float))
+                      and not isinstance(start.get("value"), bool)):
+        raise InputError(f"{path}: start must map topic and field to names and value to a number (the button press).")
     files = need(spec, "files", dict, "")
+    for key in ("bags", "exports", "other_topics"):
+        value = files.get(key, [])
+        if not isinstance(value, list) or not all(isinstance(v, str) and v for v in value):
+            raise InputError(f"{path}: files: {key} must be a list of file name patterns.")
+    if not isinstance(files.get("export_suffix", ""), str):
+        raise InputError(f"{path}: files: export_suffix must be text (e.g. _trep).")
     return RigProfile(
         name=str(need(spec, "name", str, "")), topic=need(state, "topic", str, "state: "),
         clock=need(state, "clock", str, "state: "), layouts=tuple(dict(x) for x in layouts),
