@@ -69,7 +69,7 @@ EXAMPLES = {
     "calibrate": "python -m ergimit calibrate results/study --out results/calibration",
     "select": "python -m ergimit select results/study --subject S01 --out-table S01/selection.csv --out-demos S01/demos",
     "learn-subject": "python -m ergimit learn-subject S01/selection.csv --out-dir S01/definitions",
-    "reconstruct-subject": "python -m ergimit reconstruct-subject S01/posneg.json --study results/study --seeds 0 1 "
+    "reconstruct-subject": "python -m ergimit reconstruct-subject S01/posneg.json --plant results/study --seeds 0 1 "
                            "--out S01/reconstructions/posneg",
     "metrics": "python -m ergimit metrics --selection S01/selection.csv --reconstructions S01/reconstructions/posneg "
                "--study results/study --out S01/metrics.csv",
@@ -121,6 +121,17 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
         return text
 
 
+class Parser(argparse.ArgumentParser):
+    """argparse with the project's one error format: `ergimit COMMAND: error: SENTENCE.` on one line, exit 2
+    (not argparse's usage block and its own prefix); `--help` shows the usage."""
+
+    def error(self, message):
+        name = self.prog.split()[-1] if self.prog.split()[-1] in COMMANDS else ""
+        sys.stderr.write(f"ergimit{' ' + name if name else ''}: error: {message.rstrip('.')}; see "
+                         f"{self.prog} --help.\n")
+        sys.exit(2)
+
+
 def _finish(parser: argparse.ArgumentParser) -> None:
     """Give `parser` and its nested sub-parsers the help formatter, and a help line to every defaulted option."""
     parser.formatter_class = HelpFormatter
@@ -148,10 +159,11 @@ def _overview() -> str:
 
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     """The parser; with `only`, just that sub-command's module is imported (fast start-up)."""
-    parser = argparse.ArgumentParser(prog="python -m ergimit", usage="%(prog)s [-h] [--version] COMMAND ...",
+    parser = Parser(prog="python -m ergimit", usage="%(prog)s [-h] [--version] COMMAND ...",
                                      description=_overview(), formatter_class=HelpFormatter)
     parser.add_argument("--version", action="version", version=f"ergimit {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", help=argparse.SUPPRESS)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", help=argparse.SUPPRESS,
+                                parser_class=Parser)
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, prog=f"{parser.prog} {name}", description=help_text, formatter_class=HelpFormatter)
         p.set_defaults(_module=module)
@@ -194,6 +206,14 @@ def main(argv=None) -> int:
         where = exc.filename or "a file"
         print(f"ergimit {args.command}: error: {where}: {exc.strerror or exc}.", file=sys.stderr)
         return 2
+    except BrokenPipeError:     # the reader of our output went away (`| head`): no traceback, no more output
+        import os
+
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 1
+    except KeyboardInterrupt:   # files are written atomically: an interrupted command leaves none half-written
+        print(f"ergimit {args.command}: interrupted; nothing was written.", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -17,6 +17,7 @@ from numba import njit
 
 from . import fpmath as fp
 from .errors import InputError
+from .yamlio import safe_load, yaml_problem
 
 # ---------------------------------------------------------------------------------------------
 # Compiled kernels. `p` is the parameter vector of the system (see each class's `params`).
@@ -292,7 +293,7 @@ def plant_from_dict(spec: dict, source: str = "plant") -> CartPole | DoubleInteg
         raise InputError(f"{source}: expected a mapping of plant parameters, got {type(spec).__name__}.")
     spec = dict(spec)
     kind = spec.pop("system", "cartpole")
-    if kind not in _SYSTEMS:
+    if not isinstance(kind, str) or kind not in _SYSTEMS:
         raise InputError(f"{source}: unknown system {kind!r}; known systems are {', '.join(_SYSTEMS)}.")
     cls = _SYSTEMS[kind]
     known = {f.name: f for f in fields(cls)}
@@ -317,9 +318,16 @@ def load_plant(path: str | Path | None = None) -> CartPole | DoubleIntegrator:
     except OSError as exc:
         raise InputError(f"{path}: cannot read the plant file ({exc.strerror}).") from None
     try:
-        spec = yaml.safe_load(text)
+        spec = safe_load(text)
     except yaml.YAMLError as exc:
-        raise InputError(f"{path}: not valid YAML ({str(exc).splitlines()[0]}).") from None
+        raise InputError(f"{path}: {yaml_problem(exc)}.") from None
+    source = str(path)
     if isinstance(spec, dict) and isinstance(spec.get("plant"), dict) and "protocol" in spec:
-        return plant_from_dict(spec["plant"], source=f"{path}: plant")   # a study's study.yaml
-    return plant_from_dict(spec, source=str(path))
+        spec, source = spec["plant"], f"{path}: plant"   # a study's study.yaml
+    if isinstance(spec, dict) and spec.get("system", "cartpole") == "cartpole":
+        missing = [f.name for f in fields(CartPole) if f.name not in spec]
+        known = {f.name for f in fields(CartPole)} | {"system"}
+        if missing and all(k in known for k in spec):   # an unknown key is named first (plant_from_dict)   # a file is the plant as written: no parameter silently taken from the defaults
+            raise InputError(f"{source}: missing plant key {missing[0]!r}; a cart-pole plant file names every "
+                             f"parameter ({', '.join(f.name for f in fields(CartPole))}).")
+    return plant_from_dict(spec, source=source)

@@ -3,7 +3,6 @@ references, and the same bits whatever the compile target and the state of numba
 
 from __future__ import annotations
 
-import hashlib
 import os
 import subprocess
 import sys

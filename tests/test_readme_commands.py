@@ -31,7 +31,8 @@ NOT_RUN = ("python -m pip install", "python -m pytest")
 # placeholder -> value, per program (a snakemake PATH is a study to analyse, an ergimit PATH a new one)
 PLACEHOLDERS = {
     "snakemake": {"PATH": "data/raw/example-real-operator", "OUT": "other-results"},
-    "python": {"PATH": "imported-study", "EXPORTS": "exports", "S": "R01", "COMMAND": "learn"},
+    "python": {"PATH": "imported-study", "EXPORTS": "exports", "LAB-FOLDER": "exports", "S": "R01",
+               "COMMAND": "learn"},
 }
 INTERACTIVE = ("record", "replay")
 LINKED = ("Snakefile", "workflow", "config", "profiles", "data", "docs", "environment.txt")
@@ -88,7 +89,7 @@ def fill(words: list[str], program: str) -> list[str]:
 def exports_folder(work: Path) -> Path:
     """The lab's exports for `import-ros EXPORTS`: the real recordings, else two synthetic trials."""
     if REAL is not None:
-        return REAL
+        return REAL / "lab-folder"
     folder = work / "synthetic-exports"
     folder.mkdir()
     rows = ["%time,field.sys_time,field.theta,field.y,field.dtheta,field.dy,field.sac"]
@@ -139,7 +140,7 @@ def run_ergimit(words: list[str], work: Path) -> None:
         args = cli.build_parser(name).parse_args(words[3:])   # the real parser: options exist, values parse
         if name == "record" and words[4] == "cartpole" and not (work / args.out).exists():
             stand_in = run([sys.executable, "-m", "ergimit", "simulate-study", "--out", args.out, "--seed", "1",
-                            "--subjects", "1", "--sets", "1", "--attempts", "3", "--duration", "2"], cwd=work)
+                            "--subjects", "1", "--sets", "3", "--attempts", "2", "--duration", "2"], cwd=work)   # the three sets the recorder runs
             assert stand_in.returncode == 0, stand_in.stderr
         return
     out = run([sys.executable, *words[1:]], cwd=work)

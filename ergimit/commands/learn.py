@@ -10,6 +10,59 @@ EXAMPLE = "python -m ergimit learn good1.csv good2.csv --negative bad1.csv --neg
 INTERMIXED = "positives"
 
 
+# Learning evaluates the (K + 1)^2 basis functions on every sample of a demo at once. Measured (learn on one
+# 2001-sample demo, /usr/bin/time): K = 100: 0.51 GB, 5.7 s; K = 200: 1.93 GB, 15.7 s; i.e. about 24 bytes and
+# 2e-7 s per sample and coefficient (the issue's K = 1000 on a 121-sample demo: 2.9 GB, 16 s).
+BYTES_PER_SAMPLE_COEFFICIENT = 24
+SECONDS_PER_SAMPLE_COEFFICIENT = 2e-7
+
+
+def check_size(K: int, rows: list[int]) -> None:
+    """Refuse a basis whose memory estimate exceeds the memory available; say so when it will take a while."""
+    import os
+    import sys
+
+    from ..errors import InputError
+
+    coefficients = (K + 1) ** 2
+    need = BYTES_PER_SAMPLE_COEFFICIENT * max(rows, default=0) * coefficients
+    try:
+        available = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+    except (ValueError, OSError, AttributeError):
+        available = None
+    if available is not None and need > available:
+        raise InputError(f"--K {K}: {coefficients} coefficients over the {max(rows)} samples of the longest demo would "
+                         f"need about {need / 2**30:.3g} GiB, more than the memory available; the study uses K = 10.")
+    seconds = SECONDS_PER_SAMPLE_COEFFICIENT * sum(rows) * coefficients
+    if seconds > 3:
+        print(f"ergimit learn: K = {K}: {coefficients} coefficients over {sum(rows)} samples, about {seconds:.0f} s "
+              f"and {need / 2**30:.2g} GiB ...", file=sys.stderr, flush=True)
+
+
+def _same_file(positives, negatives):
+    """(positive, negative) naming one file, or None."""
+    import os
+
+    def key(p):
+        try:
+            st = os.stat(p)
+            return (st.st_dev, st.st_ino)
+        except OSError:
+            return os.path.abspath(p)
+
+    pos = {key(p): p for p in positives}
+    return next(((pos[key(n)], n) for n in negatives if key(n) in pos), None)
+
+
+def recorded_plant_of(path):
+    """The plant parameters to record in a definition (None without --plant)."""
+    if path is None:
+        return None
+    from ..systems import load_plant
+
+    return load_plant(path).to_dict()
+
+
 def add_arguments(p):
     p.add_argument("positives", nargs="*", metavar="POS.csv",
                    help="positive demonstrations (trajectory CSV, or gzip-compressed CSV)")
@@ -21,6 +74,9 @@ def add_arguments(p):
     p.add_argument("--K", type=int, default=10, help="highest basis order per dimension (>= 1)")
     p.add_argument("--theta-dot-max", type=float, default=15.0, metavar="RAD_S",
                    help="theta_dot half-width of the feature box (rad/s, > 0)")
+    p.add_argument("--plant", default=None, metavar="PLANT.yaml|STUDY",
+                   help="the plant the demos were recorded on (a plant YAML, a study folder or its study.yaml); "
+                        "recorded in the definition, where reconstruct takes it from")
     p.add_argument("--out", required=True, metavar="TASK.json", help="task definition file to write")
 
 
@@ -33,10 +89,18 @@ def run(args) -> int:
     space = cartpole_features(args.theta_dot_max, args.K)
     if not 0.0 <= args.negative_weight < 1.0:
         raise InputError(f"--negative-weight {args.negative_weight:g}: gamma must be in [0, 1).")
-    check_output(args.out)
+    same = _same_file(args.positives, args.negative)
+    if same:
+        raise InputError(f"{same[1]}: the same file as the positive {same[0]}; a demonstration is either what to do "
+                         f"or what not to do.")
+    plant = recorded_plant_of(args.plant)
+    check_output(args.out, inputs=[*args.positives, *args.negative])
     pos = [read_trajectory(f) for f in args.positives]
     neg = [read_trajectory(f) for f in args.negative]
+    check_size(args.K, [len(d.t) for d in pos + neg])
     definition = learn(space, pos, neg, uniform=args.uniform, negative_weight=args.negative_weight)
+    if plant is not None:
+        definition.provenance["plant"] = plant
     definition.save(args.out)
     print(f"wrote {args.out}: {definition.provenance['method']} from {len(pos)} positive and {len(neg)} negative demos")
     return 0

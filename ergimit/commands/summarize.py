@@ -27,6 +27,8 @@ def add_arguments(p) -> None:
                    "level in negonly is 1 / (1 - gamma))")
     p.add_argument("--append", nargs="*", default=[], metavar="PART.md",
                    help="further sections to append (e.g. results/arm/summary.md; its unmet claims are listed)")
+    p.add_argument("--about", default="", metavar="TEXT",
+                   help="what the study is (design, selection rule, participants, expert), printed under the title")
     p.add_argument("--out", required=True, metavar="summary.md")
 
 
@@ -55,7 +57,7 @@ def run(args) -> int:
     arm = "\n\n".join(Path(p).read_text().strip("\n") for p in args.append)
     text = summary_markdown(validated.get("name") or "study", list(validated["subjects"]), table(args.comparisons),
                             table(args.noninferiority), table(args.values), table(args.runs), table(args.densities),
-                            args.duration, args.gap, args.negative_weight, replicate, arm)
+                            args.duration, args.gap, args.negative_weight, replicate, arm, about=args.about)
     atomic_write_text(args.out, text)
     print(text)
     return 0

@@ -436,9 +436,11 @@ def noninferiority_causes(claim: Claim, row, subjects: list[str]) -> list[str]:
 def summary_markdown(name: str, subjects: list[str], comparisons: pd.DataFrame, noninferiority: pd.DataFrame,
                      values: pd.DataFrame, runs: pd.DataFrame | None, densities: pd.DataFrame | None,
                      duration: float, gap: float, negative_weight: float | None = None,
-                     replicate: dict | None = None, arm_text: str = "") -> str:
+                     replicate: dict | None = None, arm_text: str = "", about: str = "") -> str:
     """The text of results/summary.md. replicate: {"comparisons", "noninferiority", "runs"} of the replicate
-    (None: no replicate); arm_text: the arm section, appended (its unmet claims listed)."""
+    (None: no replicate); arm_text: the arm section, appended (its unmet claims listed); about: what the study
+    is (design, selection rule, participants, expert), printed under the title. A claim the study cannot test
+    (too few pairs) gets no verdict and no cause: it is listed apart as untested, with why."""
     main_rows = claim_rows(comparisons, noninferiority)
     rep_rows = claim_rows(replicate["comparisons"], replicate["noninferiority"]) if replicate else {}
     margin = float(noninferiority["margin_share"].iloc[0]) if len(noninferiority) else None
@@ -495,14 +497,20 @@ def summary_markdown(name: str, subjects: list[str], comparisons: pd.DataFrame, 
              "pairs (a t of 0.24 gives p > 0.8 for any degrees of freedom, not the printed 0.06), so only its "
              "directions and p-values are compared. The numbers are in results/stats/ (comparisons.csv, "
              "noninferiority.csv, runs.csv, densities.csv; the replicate's under stats/replicate/).")
-    out = [f"# Study summary: {name}", "", intro, "", "## Verdict rules", "", *rules(duration, gap, margin), "",
+    untested = [(title, v) for title, v, _ in failed if v.startswith("not testable")]
+    failed = [f for f in failed if not f[1].startswith("not testable")]
+    out = [f"# Study summary: {name}", "", *([about, ""] if about else []), intro, "", "## Verdict rules", "", *rules(duration, gap, margin), "",
            "## The paper's tests and comparisons", "", *lines, "", "## The expert and negonly", "", ex_line, ng_line,
            "", "## Claims that do not (fully) reproduce, and likely causes", ""]
     if not failed:
-        out.append("Every claim reproduces under the rules above.")
+        out.append("Every claim tested reproduces under the rules above." if untested else
+                   "Every claim reproduces under the rules above.")
     for title, verdict_, why in failed:
         out.append(f"- **{title}**: {verdict_}.")
         out += [f"    - {c}" for c in why]
+    if untested:
+        out += ["", "## Claims this study cannot test", ""]
+        out += [f"- {title}: {v.replace('not testable (', 'not tested (', 1)}." for title, v in untested]
     excluded = comparisons[comparisons["n_excluded"] > 0]
     if len(excluded):
         out += ["", "## Excluded subjects", ""]

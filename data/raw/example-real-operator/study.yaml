@@ -11,8 +11,22 @@ plant:
 protocol:
   sets: 1
   attempts_per_set: 30
-  attempt_length: 8.066667
+  attempt_length: 10.0
   success:
     theta: 0.4
     theta_dot: 0.75
   length_tolerance: 0.033333
+  stop_at_success: true
+design:
+  sets:
+    1: "one session: the operator's attempts at the swing-up, as recorded"
+  participants: one experienced operator of the lab's rig (a person, recorded)
+selection:
+  rule: extremes
+  positives:
+    set: 1
+    count: 3
+    require_success: true
+  negatives:
+    set: 1
+    count: 3
