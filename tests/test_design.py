@@ -55,7 +55,7 @@ def test_a_rule_the_study_cannot_follow_is_one_sentence():
     with pytest.raises(RuleError, match="design: sets maps set numbers 1 to 1"):
         check_design({"protocol": {"sets": 1}, "design": {"sets": {3: "late"}}}, "s/study.yaml")
     assert describe({**one, "design": {"participants": "one operator"}}, extremes, "s/study.yaml") == (
-        "Design: one session; demonstrations by the rule of s/study.yaml: positives the 3 best attempts of set 1 by "
+        "Design: one session; demonstrations chosen by s/study.yaml: positives the 3 best attempts of set 1 by "
         "success time, negatives the 3 worst of set 1. Participants: one operator.")
 
 

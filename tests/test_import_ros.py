@@ -466,7 +466,7 @@ def test_the_imported_real_recordings_are_analysed_by_the_pipeline(tmp_path, mai
     metrics = pd.read_csv(results / "metrics.csv", dtype={"subject": str})
     assert {"R01", "expert"} <= set(metrics["subject"])
     summary = (results / "summary.md").read_text()
-    assert summary.startswith("# Study summary: real\n\nDesign: one session; demonstrations by the rule of the "
+    assert summary.startswith("# Study summary: real\n\nDesign: one session; demonstrations chosen by the "
                               "config's selection: positives the 3 best attempts of set 1 by success time, negatives "
                               "the 3 worst of set 1. Participants: the study folder's recorded participants. The "
                               "expert is simulated: an optimal controller's demonstrations.")

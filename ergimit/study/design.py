@@ -79,7 +79,7 @@ def study_rule(study_config: dict, override: dict | None, study_path: str) -> tu
     if override is not None:
         return rule_from_spec(override, "config selection"), "the config's selection"
     if "selection" in study_config:
-        return rule_from_spec(study_config["selection"], f"{study_path}: selection"), f"{study_path}"
+        return rule_from_spec(study_config["selection"], f"{study_path}: selection"), f"the rule in {study_path}"
     return rule_from_spec(PAPER_RULE, "the paper's rule"), "the paper's rule, the default"
 
 
@@ -137,4 +137,4 @@ def describe(study_config: dict, rule: SelectionRule, where: str) -> str:
     else:
         how = "the attempts the recorder labelled positive or negative"
     who = f" Participants: {design['participants']}." if design.get("participants") else ""
-    return f"Design: {shape}; demonstrations by the rule of {where}: {how}.{who}"
+    return f"Design: {shape}; demonstrations chosen by {where}: {how}.{who}"
