@@ -17,8 +17,9 @@ from pathlib import Path
 
 from ..errors import InputError
 
-# The tables of a run, as glob patterns relative to the results folder.
-TABLE_PATTERNS = ("metrics.csv", "stats/*.csv", "selection/*/selection.csv", "arm/*.csv", "arm/*/details.csv")
+# The tables of a run (and of its replicate), as glob patterns relative to the results folder.
+TABLE_PATTERNS = ("metrics.csv", "stats/*.csv", "selection/*/selection.csv", "arm/*.csv", "arm/*/details.csv",
+                  "replicate/metrics.csv", "stats/replicate/*.csv")
 PUBLISHED = ("default", "small")
 
 
