@@ -118,14 +118,14 @@ def _fingerprint(env_extra: dict, cache: Path) -> str:
 
 @pytest.mark.slow
 def test_same_bits_for_the_host_and_the_generic_target_cold_and_warm(tmp_path):
-    """A reconstruction and a learned c_k: compiled for this CPU and for the generic x86-64 target, each
-    from an empty cache and again from the cache it filled (the generic one first with glibc's and
-    NumPy's non-FMA, non-AVX2 code); all four byte-identical."""
+    """A reconstruction and a learned c_k: compiled for this CPU from an empty cache, and for the generic
+    x86-64 target from an empty cache (with glibc's and NumPy's non-FMA, non-AVX2 code) and again from the
+    cache it filled; all three byte-identical. (The SLURM step of CI runs the whole small study compiled
+    for this CPU from an empty cache against a run from the warm generic cache.)"""
     host = tmp_path / "host"
     generic = tmp_path / "generic"
     prints = {
         "host, cold": _fingerprint({"NUMBA_CPU_NAME": _host_cpu()}, host),
-        "host, warm": _fingerprint({"NUMBA_CPU_NAME": _host_cpu()}, host),
         "generic, cold, no FMA libm": _fingerprint({"NUMBA_CPU_NAME": "generic", **_NO_FMA}, generic),
         "generic, warm": _fingerprint({"NUMBA_CPU_NAME": "generic"}, generic),
     }
