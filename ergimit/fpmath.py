@@ -19,7 +19,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+from numba import njit, vectorize
 
 # pi/2 as p1 + p2 + p3, p1 and p2 with 33 significant bits: n * p1 and n * p2 are exact for |n| < 2^20
 _PIO2_1 = 1.5707963267341256
@@ -211,58 +211,31 @@ def power(x, y):
     return exp(y * log(x))
 
 
-# Array forms for NumPy code (learning, densities, figures): same bits as the scalar kernels.
+# Array forms for NumPy code (learning, densities, figures): ufuncs over the scalar kernels, so the
+# same bits as inside the compiled controllers.
 
-@njit(cache=True)
-def _map_cos(x, out):
-    for i in range(x.size):
-        out[i] = cos(x[i])
-
-
-@njit(cache=True)
-def _map_sin(x, out):
-    for i in range(x.size):
-        out[i] = sin(x[i])
-
-
-@njit(cache=True)
-def _map_exp(x, out):
-    for i in range(x.size):
-        out[i] = exp(x[i])
-
-
-@njit(cache=True)
-def _map_log(x, out):
-    for i in range(x.size):
-        out[i] = log(x[i])
-
-
-def _mapped(kernel, x):
-    a = np.asarray(x, dtype=np.float64)
-    flat = np.ascontiguousarray(a).ravel()
-    out = np.empty_like(flat)
-    kernel(flat, out)
-    return out.reshape(a.shape) if a.ndim else float(out[0])
-
-
+@vectorize(["float64(float64)"], cache=True)
 def cos_array(x):
     """cos of every element of x (array or scalar), the kernels' bits."""
-    return _mapped(_map_cos, x)
+    return cos(x)
 
 
+@vectorize(["float64(float64)"], cache=True)
 def sin_array(x):
     """sin of every element of x (array or scalar), the kernels' bits."""
-    return _mapped(_map_sin, x)
+    return sin(x)
 
 
+@vectorize(["float64(float64)"], cache=True)
 def exp_array(x):
     """e^x of every element of x (array or scalar), the kernels' bits."""
-    return _mapped(_map_exp, x)
+    return exp(x)
 
 
+@vectorize(["float64(float64)"], cache=True)
 def log_array(x):
     """Natural log of every element of x (array or scalar), the kernels' bits."""
-    return _mapped(_map_log, x)
+    return log(x)
 
 
 # Small dense linear algebra in a fixed order (BLAS and LAPACK pick CPU-specific kernels whose
