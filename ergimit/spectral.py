@@ -12,8 +12,6 @@ from functools import cached_property
 
 import numpy as np
 
-from .fpmath import cos_array, sin_array
-
 _CHUNK = 4096  # samples per block when evaluating F_k, to bound memory for large K and n
 
 
@@ -82,6 +80,8 @@ class Basis:
 
     def F_k(self, x) -> np.ndarray:
         """Basis functions at points x (N, n) -> (N, M)."""
+        from .fpmath import cos_array   # compiled: imported where used, so that the report pages load no numba
+
         z = self._scaled(x)
         out = np.empty((z.shape[0], self.k.shape[0]))
         orders = np.arange(self.K + 1)
@@ -96,6 +96,8 @@ class Basis:
 
     def grad_F_k(self, x) -> np.ndarray:
         """Gradients of the basis functions at points x (N, n) -> (N, M, n); zero outside the box."""
+        from .fpmath import cos_array, sin_array
+
         x = np.atleast_2d(np.asarray(x, float))
         z = self._scaled(x)
         inside = (x >= np.asarray(self.lo)) & (x <= np.asarray(self.hi))
