@@ -10,7 +10,7 @@ import pytest
 from ergimit.arm.plan import ARM_SAC
 from ergimit.control import kernels
 from ergimit.control.cbf import SafetySet, disc, load_safety, safety_from_dict
-from ergimit.control.sac import _limits_and_barriers, make_spec, reconstruct
+from ergimit.control.sac import limits_and_walls, make_task, reconstruct
 from ergimit.definitions import FeatureSpace, TaskDefinition
 from ergimit.errors import InputError
 from ergimit.systems import DoubleIntegrator, braking_room
@@ -48,7 +48,7 @@ def _drive(plant, x0, u_cmd, lim, spec, dt, steps):
     x, xs = np.asarray(x0, float), [np.asarray(x0, float)]
     out = np.empty(plant.n_inputs)
     for _ in range(steps):
-        kernels._safe(x, np.asarray(u_cmd, float), lim, spec, kernels.has_safety_sets(spec), dt, out)
+        kernels.safe_command(x, np.asarray(u_cmd, float), lim, spec, kernels.has_safety_sets(spec), dt, out)
         x = plant.step(x, out, dt)
         xs.append(x)
     return np.array(xs)
@@ -60,8 +60,8 @@ def test_full_speed_at_a_wall_stops_before_it(alpha):
     space = FeatureSpace(("x", "y"), (0.0, 0.0), (1.0, 1.0), (False, False), 4)
     d = TaskDefinition(space, space.basis.uniform_phi_k())
     cfg = replace(ARM_SAC, wall_alpha=alpha)
-    lim, _ = _limits_and_barriers(ARM_PLANT, space, cfg, np.array([[0.0, 0.6], [0.0, 1.0]]))
-    xs = _drive(ARM_PLANT, [0.5, 0.5, 0.1, 0.0], [0.5, 0.0], lim, make_spec(d, [0, 1]), 0.05, 200)
+    lim, _ = limits_and_walls(ARM_PLANT, space, cfg, np.array([[0.0, 0.6], [0.0, 1.0]]))
+    xs = _drive(ARM_PLANT, [0.5, 0.5, 0.1, 0.0], [0.5, 0.0], lim, make_task(d, [0, 1]), 0.05, 200)
     assert xs[:, 0].max() <= 0.6 + 1e-8  # a nanometre of rounding
     assert abs(xs[-1, 2]) < 1e-3 and xs[-1, 0] > 0.59  # it stopped at the wall, not short of it
     assert braking_room(0.5, 0.1, 0.6, 0.5) == pytest.approx(0.1 - 0.01)
@@ -72,8 +72,8 @@ def test_full_speed_at_a_declared_keep_out_box_stops_before_it():
     space = FeatureSpace(("x", "y"), (0.0, 0.0), (1.0, 1.0), (False, False), 4)
     d = TaskDefinition(space, space.basis.uniform_phi_k())
     safety = safety_from_dict({"keep_out": [{"box": {"lo": {"x": 0.7, "y": -1.0}, "hi": {"x": 2.0, "y": 2.0}}}]})
-    lim, _ = _limits_and_barriers(ARM_PLANT, space, ARM_SAC, np.array([[0.0, 1.0], [0.0, 1.0]]))
-    spec = make_spec(d, [0, 1], safety=safety, plant=ARM_PLANT)
+    lim, _ = limits_and_walls(ARM_PLANT, space, ARM_SAC, np.array([[0.0, 1.0], [0.0, 1.0]]))
+    spec = make_task(d, [0, 1], safety=safety, plant=ARM_PLANT)
     xs = _drive(ARM_PLANT, [0.5, 0.5, 0.1, 0.1], [0.5, 0.5], lim, spec, 0.05, 200)
     assert xs[:, 0].max() <= 0.7 + 1e-9
     assert xs[-1, 0] > 0.69  # stopped at the side, and slid along it in y

@@ -3,6 +3,7 @@
 import numpy as np
 import pytest
 
+from ergimit.control.records import Walls, limits_array
 from ergimit.control.sac import SACConfig, reconstruct
 from ergimit.definitions import FeatureSpace, TaskDefinition, upright
 from ergimit.evaluation import success_time
@@ -68,15 +69,15 @@ def test_same_seed_same_run():
 def test_adjoint_gives_the_gradient_of_the_cost_with_memory(t_past, eta):
     """dJ/du_j from the adjoint (ergodic factor 2q/(t_i+T), running density term eta) matches finite
     differences of the rollout cost."""
-    from ergimit.control import kernels
-    from ergimit.control.sac import make_spec
+    from ergimit.control.sac import make_task
 
     plant, d = load_plant(), upright()
+    loop = plant.kernels()
     b = d.basis
     N, dt, q = 240, 1 / 120, 1e3  # fine steps: the Euler adjoint converges to the exact gradient
-    spec = make_spec(d, [0, 1], density_weight=eta)
-    barrier = (np.array([2]), np.array([-1.0]), np.array([1.0]), np.array([20.0]))
-    lim = np.array([[2, 3, -4.95, 4.95, 7.0, 20.0, 1.0]])
+    spec = make_task(d, [0, 1], density_weight=eta)
+    barrier = Walls(np.array([2]), np.array([-1.0]), np.array([1.0]), np.array([20.0]))
+    lim = limits_array([(2, 3, -4.95, 4.95, 7.0, 20.0, 1.0)])
     R = np.array([0.01])
     rng = np.random.default_rng(0)
     c_past = b.c_k(np.linspace(0, 1, 50), np.column_stack([rng.uniform(-3, 3, 50), rng.uniform(-5, 5, 50)]))
@@ -85,21 +86,21 @@ def test_adjoint_gives_the_gradient_of_the_cost_with_memory(t_past, eta):
 
     def cost(U):
         X = np.empty((N + 1, 4)); X[0] = x0
-        return kernels.rollout_cost(0, plant.params, U, dt, lim, spec, c_past, t_past, q, R, barrier, 0, X,
-                                    np.empty((N, 1)), np.zeros((N + 1, b.k.shape[0])), np.zeros(N + 1)), X
+        return loop.rollout_cost(plant.params, U, dt, lim, spec, barrier, c_past, t_past, q, R, 0, X,
+                                 np.empty((N, 1)), np.zeros((N + 1, b.k.shape[0])), np.zeros(N + 1)), X
 
     J, X = cost(U)
     ckp = np.zeros((N + 1, b.k.shape[0]))
     X2 = np.empty((N + 1, 4)); X2[0] = x0
-    kernels.rollout_cost(0, plant.params, U, dt, lim, spec, c_past, t_past, q, R, barrier, 0, X2, np.empty((N, 1)), ckp,
-                         np.zeros(N + 1))
+    loop.rollout_cost(plant.params, U, dt, lim, spec, barrier, c_past, t_past, q, R, 0, X2, np.empty((N, 1)), ckp,
+                      np.zeros(N + 1))
     ck = (t_past * c_past + ckp[N]) / (t_past + N * dt)
     rho = np.empty((N + 1, 4))
-    kernels.adjoint(0, plant.params, X, U, dt, spec, ck, t_past, q, barrier, rho)
+    loop.adjoint(plant.params, X, U, dt, spec, ck, t_past, q, barrier, rho)
     for j in (24, 96, 192):
         dU = np.zeros_like(U); dU[j] = 1e-4
         fd = (cost(U + dU)[0] - cost(U - dU)[0]) / 2e-4
-        h = plant.h(X[j])[:, 0]
+        h = plant.input_matrix(X[j])[:, 0]
         predicted = dt * (R[0] * U[j, 0] + h @ rho[j + 1])
         assert predicted == pytest.approx(fd, rel=0.03)
 
@@ -196,9 +197,9 @@ def test_an_explicit_start_is_used_as_given():
 
 
 def _spec(definition, density_weight=0.0):
-    from ergimit.control.sac import make_spec
+    from ergimit.control.sac import make_task
 
-    return make_spec(definition, [0, 1], density_weight)
+    return make_task(definition, [0, 1], density_weight)
 
 
 def test_ilqr_ergodic_gradient_and_curvature_match_finite_differences():
@@ -216,7 +217,7 @@ def test_ilqr_ergodic_gradient_and_curvature_match_finite_differences():
     for x in (np.array([0.3, 1.2, 0.7, 0.0]), np.array([-2.0, -4.0, 0.0, 1.0])):
         lx, lxx = np.zeros(4), np.zeros((4, 4))
         spec = _spec(d)
-        ilqr._ergodic_grad_hess(x, *spec[:5], w, 0.5, lx, lxx, np.empty(n), np.empty(n), np.empty((n, K1)),
+        ilqr._ergodic_grad_hess(x, spec.feat_idx, spec.lo, spec.L, spec.periodic, spec.inv_hd, w, 0.5, lx, lxx, np.empty(n), np.empty(n), np.empty((n, K1)),
                                 np.empty((n, K1)), np.empty((n, K1)), np.empty(M), np.empty(n), np.empty((n, n)),
                                 np.empty((n, n)))
         e, E = 1e-4, np.eye(4)
@@ -234,22 +235,24 @@ def test_ilqr_ergodic_gradient_and_curvature_match_finite_differences():
 def test_ilqr_step_lowers_the_horizon_cost_or_keeps_the_plan(eta):
     """One iLQR step from a poor plan near the upright returns a plan whose rollout costs less (never more),
     its cost being the one SAC's rollout computes (running density term included)."""
-    from ergimit.control import ilqr, kernels
+    from ergimit.control.sac import SACConfig, controller_record
 
     plant, d = load_plant(), upright()
+    loop = plant.kernels()
     spec = _spec(d, eta)
-    lim = np.array([[2, 3, -4.95, 4.95, 7.0, 20.0, 1.0]])
-    barrier = (np.array([2]), np.array([-1.5]), np.array([1.5]), np.array([5.0]))
+    lim = limits_array([(2, 3, -4.95, 4.95, 7.0, 20.0, 1.0)])
+    barrier = Walls(np.array([2]), np.array([-1.5]), np.array([1.5]), np.array([5.0]))
+    ctl = controller_record(SACConfig(R=0.01, ilqr_mu=1e-3), 1)
     R, N, dt = np.array([0.01]), 60, 1 / 30
     c_past = d.basis.c_k(np.linspace(0, 5, 50), np.zeros((50, 2)))
     for x0 in (np.array([0.2, 0.3, 3.0, 0.5]), np.array([-0.1, -0.5, 0.0, -1.0])):
         U = np.zeros((N, 1))
         M = d.basis.k.shape[0]
-        J0, J, ok = ilqr.ilqr_refine(0, plant.params, x0, U, dt, lim, spec, c_past, 5.0, 1e5, R, barrier, 1e-3,
-                                     np.array([1.0, 0.5, 0.25]), np.empty((N + 1, 4)), np.empty((N, 1)),
-                                     np.empty((N + 1, M)), np.empty(N + 1), 0.0, False)
+        J0, J, ok = loop.ilqr_refine(plant.params, x0, U, dt, lim, spec, barrier, c_past, 5.0, 1e5, ctl,
+                                     np.empty((N + 1, 4)), np.empty((N, 1)), np.empty((N + 1, M)), np.empty(N + 1),
+                                     0.0, False)
         X = np.empty((N + 1, 4)); X[0] = x0
-        again = kernels.rollout_cost(0, plant.params, U, dt, lim, spec, c_past, 5.0, 1e5, R, barrier, 0, X,
-                                     np.empty((N, 1)), np.zeros((N + 1, d.basis.k.shape[0])), np.zeros(N + 1))
+        again = loop.rollout_cost(plant.params, U, dt, lim, spec, barrier, c_past, 5.0, 1e5, R, 0, X,
+                                  np.empty((N, 1)), np.zeros((N + 1, d.basis.k.shape[0])), np.zeros(N + 1))
         assert ok and J < J0
         assert again == pytest.approx(J, rel=1e-9)

@@ -16,7 +16,7 @@ from ergimit.study.operator import plant_limits, run_operator, safe_command
 from ergimit.study.simulate import (Participant, attempt_times, draw_population, simulate_participant,
                                     write_simulated_study)
 from ergimit.study.validate import validate_study
-from ergimit.systems import cartpole_rk4, load_plant
+from ergimit.systems import load_plant
 from ergimit.trajectories import Trajectory
 
 PLANT = load_plant()
@@ -74,7 +74,7 @@ def test_each_row_follows_from_the_previous_by_one_rk4_step(small_study):
     nxt = np.empty(4)
     worst = 0.0
     for i in np.flatnonzero(same):
-        cartpole_rk4(states[i], u[i:i + 1], PLANT.params, 1.0 / 60.0, nxt)
+        PLANT.kernels().rk4_step(states[i], u[i:i + 1], PLANT.params, 1.0 / 60.0, nxt)
         worst = max(worst, float(np.max(np.abs(nxt - states[i + 1]))))
     assert worst <= 5.1e-7          # the recorded precision, nothing more
     start = rows.groupby(["set", "attempt"]).head(1)

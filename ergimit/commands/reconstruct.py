@@ -3,7 +3,7 @@
 
 def add_arguments(p):
     p.add_argument("task", metavar="TASK.json", help="a task definition file, or 'upright' for the true cart-pole task")
-    p.add_argument("--plant", default=None, metavar="PLANT.yaml", help="plant parameters (default: the study's cart-pole)")
+    p.add_argument("--plant", default=None, metavar="PLANT.yaml", help="a plant YAML file: system (a shipped system or a Python file defining one) and its parameters (default: the study's cart-pole)")
     p.add_argument("--duration", type=float, default=30.0, help="seconds to run")
     p.add_argument("--seed", type=int, default=0,
                    help="draws the hanging start theta = pi + U(-0.01, 0.01) rad and the first nominal push")
@@ -28,17 +28,27 @@ def run(args) -> int:
     from ..control.sac import SACConfig, reconstruct, with_overrides
     from ..definitions import TaskDefinition, cartpole_features, upright
     from ..errors import InputError
-    from ..systems import CartPole, load_plant
+    from ..control.sac import feature_indices
+    from ..systems import load_plant
     from ..trajectories import check_output, write_trajectory
 
     plant = load_plant(args.plant)
-    if not isinstance(plant, CartPole):
-        raise InputError(f"{args.plant}: reconstruct runs the cart-pole; use the Python API for other systems.")
     if not args.duration > 0:
         raise InputError(f"--duration must be positive, got {args.duration}.")
     check_output(args.out)
-    space = cartpole_features()
-    definition = upright(space) if args.task == "upright" else TaskDefinition.load(args.task, expect=space)
+    if args.task == "upright":
+        if plant.name != "cartpole":
+            raise InputError(f"upright: the true task of the cart-pole; the plant {args.plant} is a {plant.name}.")
+        definition = upright(cartpole_features())
+    else:
+        definition = TaskDefinition.load(args.task, expect=cartpole_features() if plant.name == "cartpole" else None)
+        try:
+            feature_indices(definition, plant)
+        except ValueError as exc:
+            raise InputError(f"{args.task}: {exc}.") from None
+    if plant.start() is None:
+        raise InputError(f"{args.plant}: the {plant.name} system states no default start, which reconstruct "
+                         f"runs from; use the Python API (reconstruct(..., x0=...)).")
     safety = None
     if args.safety == "learned":
         raise InputError("--safety learned: a learned avoid set needs features that are positions of a double "

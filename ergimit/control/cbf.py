@@ -11,7 +11,7 @@ point for a wall, distance to a disc's or a box's side for a keep-out, and for a
 max(vol phi(s), tau - vol N(s)) (negative where the definition's density is below zero and the
 negatives' density is above tau times uniform).
 
-Kernels (numba) work on packed rows (see `pack`); `SafetySet`, `load_safety` and `learned_avoid_set`
+Kernels (numba) work on named records (`records.KEEP_OUT`, the task's avoid fields; see `pack`); `SafetySet`, `load_safety` and `learned_avoid_set`
 are the numpy interface.
 """
 
@@ -27,10 +27,9 @@ from numba import njit
 from ..errors import InputError
 from ..systems import stopping_point
 from . import basis
+from .records import BOX, DISC, keep_out_array
 
 PASSES = 4        # projection passes, each over every set, inside the command limits
-ROW = 13         # [kind, pi, vi, ui, pj, vj, uj, cx, cy, rx, ry, alpha, amax]
-DISC, BOX = 0.0, 1.0
 
 
 # ---------------------------------------------------------------------------------------------
@@ -40,18 +39,18 @@ DISC, BOX = 0.0, 1.0
 
 @njit(cache=True)
 def _set_value(row, sx, sy):
-    """g and its gradient (gx, gy) at the stopping point (sx, sy) of one packed keep-out row."""
-    two = row[4] >= 0
-    dx = sx - row[7]
-    dy = sy - row[8] if two else 0.0
-    if row[0] == DISC:
+    """g and its gradient (gx, gy) at the stopping point (sx, sy) of one keep-out (a KEEP_OUT record)."""
+    two = row.p2 >= 0
+    dx = sx - row.center_x
+    dy = sy - row.center_y if two else 0.0
+    if row.kind == DISC:
         r = np.sqrt(dx * dx + dy * dy)
         if r < 1e-12:
-            return -row[9], 1.0, 0.0
-        return r - row[9], dx / r, dy / r
+            return -row.radius_x, 1.0, 0.0
+        return r - row.radius_x, dx / r, dy / r
     # box: signed distance to its side (negative inside)
-    ox = abs(dx) - row[9]
-    oy = abs(dy) - row[10] if two else -np.inf
+    ox = abs(dx) - row.radius_x
+    oy = abs(dy) - row.radius_y if two else -np.inf
     sgx = 1.0 if dx >= 0 else -1.0
     sgy = 1.0 if dy >= 0 else -1.0
     if ox > 0.0 or oy > 0.0:
@@ -93,41 +92,41 @@ def project_keep_outs(x, u, rows, dt, lo, hi):
     """One pass: move u (in place, inside [lo, hi]) onto h(x_{k+1}) >= (1 - alpha) h(x_k) for each keep-out row."""
     for s in range(rows.shape[0]):
         row = rows[s]
-        a = row[12]
-        pi, vi, ui = int(row[1]), int(row[2]), int(row[3])
-        two = row[4] >= 0
-        sx0 = stopping_point(x[pi], x[vi], a)
+        a = row.accel
+        two = row.p2 >= 0
+        sx0 = stopping_point(x[row.p1], x[row.v1], a)
         sy0 = 0.0
         if two:
-            sy0 = stopping_point(x[int(row[4])], x[int(row[5])], a)
+            sy0 = stopping_point(x[row.p2], x[row.v2], a)
         h0, _, _ = _set_value(row, sx0, sy0)
-        sx, dsx = _next_stop(x[pi], x[vi], u[ui], a, dt)
+        sx, dsx = _next_stop(x[row.p1], x[row.v1], u[row.u1], a, dt)
         sy, dsy = 0.0, 0.0
         if two:
-            sy, dsy = _next_stop(x[int(row[4])], x[int(row[5])], u[int(row[6])], a, dt)
+            sy, dsy = _next_stop(x[row.p2], x[row.v2], u[row.u2], a, dt)
         h1, gx, gy = _set_value(row, sx, sy)
-        b = (1.0 - row[11]) * h0
+        b = (1.0 - row.alpha) * h0
         if h1 >= b:
             continue
-        _move(u, ui, int(row[6]) if two else -1, gx * dsx, gy * dsy, b - h1, lo, hi)
+        _move(u, row.u1, row.u2 if two else -1, gx * dsx, gy * dsy, b - h1, lo, hi)
 
 
 @njit(cache=True)
-def _learned_value(x, spec, coef, cos_t, dsin_t, z, dz, work, grad):
+def _learned_value(x, task, coef, cos_t, dsin_t, z, dz, work, grad):
     """Value of vol * sum_k coef_k F_k at the features of x, and its gradient in each feature (grad)."""
-    basis.tables(x, spec[0], spec[1], spec[2], spec[3], spec[4], z, dz, cos_t, dsin_t)
+    basis.tables(x, task.feat_idx, task.lo, task.L, task.periodic, task.inv_hd, z, dz, cos_t, dsin_t)
     return basis.gradient(coef, cos_t, dsin_t, work, grad)
 
 
 @njit(cache=True)
-def project_learned(x, u, spec, dt, lo, hi):
-    """One pass onto the learned barrier g(s) = max(A(s), tau - B(s)) at the stopping point s (spec[9:11])."""
-    avoid = spec[9]
-    prm = spec[10]
-    feat_idx = spec[0]
-    n, K1 = spec[4].shape
+def project_learned(x, u, task, dt, lo, hi):
+    """One pass onto the learned barrier g(s) = max(A(s), tau - B(s)) at the stopping point s (task.avoid)."""
+    avoid = task.avoid
+    feat_idx = task.feat_idx
+    vel = task.avoid_velocity
+    inp = task.avoid_input
+    n, K1 = task.inv_hd.shape
     M = avoid.shape[1]
-    tau, alpha, a = prm[0], prm[1], prm[2]
+    tau, alpha, a = task.avoid_threshold, task.avoid_alpha, task.avoid_accel
     cos_t = np.empty((n, K1))
     dsin_t = np.empty((n, K1))
     work = np.empty(M)
@@ -138,17 +137,17 @@ def project_learned(x, u, spec, dt, lo, hi):
     dsdu = np.empty(n)
     xs = x.copy()
     for i in range(n):
-        xs[feat_idx[i]] = stopping_point(x[feat_idx[i]], x[int(prm[3 + 2 * i])], a)
-    A = _learned_value(xs, spec, avoid[0], cos_t, dsin_t, z, dz, work, gA)
-    B = _learned_value(xs, spec, avoid[1], cos_t, dsin_t, z, dz, work, gB)
+        xs[feat_idx[i]] = stopping_point(x[feat_idx[i]], x[vel[i]], a)
+    A = _learned_value(xs, task, avoid[0], cos_t, dsin_t, z, dz, work, gA)
+    B = _learned_value(xs, task, avoid[1], cos_t, dsin_t, z, dz, work, gB)
     h0 = max(A, tau - B)
     for i in range(n):
         p = feat_idx[i]
-        s, ds = _next_stop(x[p], x[int(prm[3 + 2 * i])], u[int(prm[4 + 2 * i])], a, dt)
+        s, ds = _next_stop(x[p], x[vel[i]], u[inp[i]], a, dt)
         xs[p] = s
         dsdu[i] = ds
-    A = _learned_value(xs, spec, avoid[0], cos_t, dsin_t, z, dz, work, gA)
-    B = _learned_value(xs, spec, avoid[1], cos_t, dsin_t, z, dz, work, gB)
+    A = _learned_value(xs, task, avoid[0], cos_t, dsin_t, z, dz, work, gA)
+    B = _learned_value(xs, task, avoid[1], cos_t, dsin_t, z, dz, work, gB)
     b = (1.0 - alpha) * h0
     if A >= tau - B:
         h1 = A
@@ -161,7 +160,7 @@ def project_learned(x, u, spec, dt, lo, hi):
     if h1 >= b:
         return
     for i in range(n):
-        ui = int(prm[4 + 2 * i])
+        ui = inp[i]
         if (gA[i] > 0.0 and u[ui] >= hi[ui]) or (gA[i] < 0.0 and u[ui] <= lo[ui]):
             gA[i] = 0.0
     G2 = 0.0
@@ -171,7 +170,7 @@ def project_learned(x, u, spec, dt, lo, hi):
         return
     step = (b - h1) / G2
     for i in range(n):
-        ui = int(prm[4 + 2 * i])
+        ui = inp[i]
         u[ui] = min(max(u[ui] + step * gA[i], lo[ui]), hi[ui])
 
 
@@ -223,51 +222,50 @@ def disc(center, radius: float, names=("x", "y")) -> Disc:
 
 
 def _axis(plant, name: str, source: str):
-    """(position, velocity, input) indices of a position state of the plant."""
+    """(position, velocity, input, braking acceleration) of a position state: one that an input limit moves."""
     names = plant.state_names
-    if name not in names or f"{name}_dot" not in names:
-        movable = [n for n in names if f"{n}_dot" in names]
+    axes = {lim.position: lim for lim in plant.input_limits() if lim.position is not None}
+    if name not in axes:
         raise InputError(f"{source}: {name!r} is not a position state of the plant; the position states are "
-                         f"{', '.join(movable)}.")
-    p, v = names.index(name), names.index(f"{name}_dot")
-    hm = plant.h(np.zeros(plant.n_states))
-    return p, v, int(np.argmax(np.abs(hm[v])))
+                         f"{', '.join(axes) or 'none'}.")
+    lim = axes[name]
+    return names.index(name), names.index(lim.velocity), plant.input_names.index(lim.input), float(lim.bound)
 
 
-def pack(safety: SafetySet | None, plant, spec_len: int, feat_idx, source: str = "safety"):
-    """(rows (S, ROW), avoid (2 or 0, M), params) for the kernels: see project_keep_outs / project_learned."""
+def pack(safety: SafetySet | None, plant, spec_len: int, feat_idx, source: str = "safety") -> dict:
+    """The safety fields of a `records.Task`: keep-out rows (KEEP_OUT) and the learned avoid set."""
     rows = []
-    a = float(plant.accel_limit)
     for s in (safety.keep_out if safety else ()):
         if isinstance(s, Disc):
             (n1, c1), (n2, c2) = list(s.center.items())
             ax1, ax2 = _axis(plant, n1, source), _axis(plant, n2, source)
-            rows.append([DISC, *ax1, *ax2, c1, c2, s.radius, 0.0, safety.alpha, a])
+            rows.append([DISC, *ax1[:3], *ax2[:3], c1, c2, s.radius, 0.0, safety.alpha, min(ax1[3], ax2[3])])
         else:
             names = list(s.lo)
             axes = [_axis(plant, n, source) for n in names]
             c = [(s.lo[n] + s.hi[n]) / 2 for n in names]
             r = [(s.hi[n] - s.lo[n]) / 2 for n in names]
+            a = min(ax[3] for ax in axes)
             if len(names) == 1:
-                rows.append([BOX, *axes[0], -1, -1, -1, c[0], 0.0, r[0], 0.0, safety.alpha, a])
+                rows.append([BOX, *axes[0][:3], -1, -1, -1, c[0], 0.0, r[0], 0.0, safety.alpha, a])
             else:
-                rows.append([BOX, *axes[0], *axes[1], c[0], c[1], r[0], r[1], safety.alpha, a])
+                rows.append([BOX, *axes[0][:3], *axes[1][:3], c[0], c[1], r[0], r[1], safety.alpha, a])
     # each region twice: at the stopping point (room to brake) and at the position itself (the way there)
-    rows = np.array(rows + [r[:12] + [np.inf] for r in rows], float).reshape(-1, ROW)
+    out = {"keep_outs": keep_out_array(rows + [r[:12] + [np.inf] for r in rows])}
     n = len(feat_idx)
     if safety is not None and safety.learned is not None:
         ls = safety.learned
-        avoid = np.vstack([ls.volume * np.asarray(ls.phi_k, float), ls.volume * np.asarray(ls.negatives_k, float)])
-        prm = [ls.threshold, safety.alpha, a]
-        for f in feat_idx:
-            name = plant.state_names[f]
-            _, v, u = _axis(plant, name, source)
-            prm += [v, u]
-        params = np.array(prm, float)
+        axes = [_axis(plant, plant.state_names[f], source) for f in feat_idx]
+        out.update(avoid=np.vstack([ls.volume * np.asarray(ls.phi_k, float),
+                                    ls.volume * np.asarray(ls.negatives_k, float)]),
+                   avoid_threshold=float(ls.threshold), avoid_alpha=float(safety.alpha),
+                   avoid_accel=min(ax[3] for ax in axes),
+                   avoid_velocity=np.array([ax[1] for ax in axes], np.int64),
+                   avoid_input=np.array([ax[2] for ax in axes], np.int64))
     else:
-        avoid = np.zeros((0, spec_len))
-        params = np.zeros(3 + 2 * n)
-    return rows, avoid, params
+        out.update(avoid=np.zeros((0, spec_len)), avoid_threshold=0.0, avoid_alpha=0.0, avoid_accel=0.0,
+                   avoid_velocity=np.zeros(n, np.int64), avoid_input=np.zeros(n, np.int64))
+    return out
 
 
 def learned_avoid_set(definition, negatives_k, threshold: float = 1.0) -> LearnedSet:

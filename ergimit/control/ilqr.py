@@ -8,14 +8,16 @@ the rollout (gradient dt sum_k w_k grad F_k, w_k = 2q Lambda_k (c_k - phi_k)/(t_
 adjoint) with the positive part of its own curvature dt sum_k w_k Hess F_k as the state weight, the
 dynamics by their discrete Jacobians; the Riccati sweep gives feed-forward steps and feedback gains,
 and a backtracking forward pass with that feedback keeps the refined plan only if the cost falls.
+
+This module holds the step's system-independent pieces (the ergodic gradient and curvature, their positive
+semidefinite part, the small Cholesky solve); the step itself, which calls the system's Jacobians, is
+`ergimit.control.loop.ilqr_refine`, compiled once per system.
 """
 
 import numpy as np
 from numba import njit
 
 from . import basis
-from .kernels import (_dfdx, _h, _rk4, _safe, feedback_rollout_cost, has_safety_sets, rollout_cost, sac_plan,
-                      update_memory)
 
 
 @njit(cache=True, inline="always")
@@ -121,26 +123,6 @@ def _add_psd_part(H, feat_idx, lxx, V):
 
 
 @njit(cache=True, inline="always")
-def _discrete_jacobians(sys_id, x, u, p, dt, A, B, fx, hm):
-    """x_{j+1} ~ A dx + B du for one step dt: second-order expansion I + dt fx + dt^2 fx^2 / 2, (dt + dt^2 fx / 2) h."""
-    ns = x.shape[0]
-    m = u.shape[0]
-    _dfdx(sys_id, x, u, p, fx)
-    _h(sys_id, x, p, hm)
-    for i in range(ns):
-        for j in range(ns):
-            acc = 0.0
-            for r in range(ns):
-                acc += fx[i, r] * fx[r, j]
-            A[i, j] = (1.0 if i == j else 0.0) + dt * fx[i, j] + 0.5 * dt * dt * acc
-        for j in range(m):
-            acc = 0.0
-            for r in range(ns):
-                acc += fx[i, r] * hm[r, j]
-            B[i, j] = dt * hm[i, j] + 0.5 * dt * dt * acc
-
-
-@njit(cache=True, inline="always")
 def _solve_spd(M, b, out, Lc, y):
     """out = M^-1 b for a small symmetric positive definite M (Cholesky into the scratch Lc; y: scratch of
     length m); b may have several columns."""
@@ -165,219 +147,3 @@ def _solve_spd(M, b, out, Lc, y):
             for r in range(i + 1, m):
                 acc -= Lc[r, i] * out[r, c]
             out[i, c] = acc / Lc[i, i]
-
-
-@njit(cache=True)
-def ilqr_refine(sys_id, p, x0, U, dt, lim, spec, c_past, t_past, q, R, barrier, mu, alphas, X, Uact, ckp, Jp,
-                J0, have_rollout):
-    """One ergodic iLQR step on the plan U (in place; U becomes the limited, refined commands).
-
-    X, Uact, ckp, Jp: buffers shaped as rollout_cost's; with have_rollout they already hold the rollout of
-    U from x0 and J0 its cost (as sac_plan leaves them), else the plan is rolled out first.
-    Returns (J before, J after, accepted).
-    """
-    N, m = U.shape
-    ns = x0.shape[0]
-    feat_idx = spec[0]
-    n, K1 = spec[4].shape
-    Lam = spec[5]
-    phi = spec[6]
-    M = Lam.shape[0]
-    if not have_rollout:
-        X[0, :] = x0
-        ckp[0, :] = 0.0
-        Jp[0] = 0.0
-        J0 = rollout_cost(sys_id, p, U, dt, lim, spec, c_past, t_past, q, R, barrier, 0, X, Uact, ckp, Jp)
-    total = t_past + N * dt
-    w = np.empty(M)
-    for r in range(M):
-        w[r] = 2.0 * q * Lam[r] * ((t_past * c_past[r] + ckp[N, r]) / total - phi[r]) / total
-    bar_idx, bar_lo, bar_hi, bar_w = barrier
-    cos_t = np.empty((n, K1))
-    dsin_t = np.empty((n, K1))
-    d2_t = np.empty((n, K1))
-    work = np.empty(M)
-    z = np.empty(n)
-    dz = np.empty(n)
-    g = np.empty(n)
-    H = np.empty((n, n))
-    V = np.empty((n, n))
-    Lc = np.zeros((m, m))
-    ysc = np.empty(m)
-    lo, L, periodic, inv_hd = spec[1], spec[2], spec[3], spec[4]
-    Vx = np.zeros(ns)
-    Vxx = np.zeros((ns, ns))
-    _ergodic_grad_hess(X[N], feat_idx, lo, L, periodic, inv_hd, w, dt, Vx, Vxx, z, dz, cos_t, dsin_t, d2_t, work, g, H, V)
-    A = np.empty((ns, ns))
-    B = np.empty((ns, m))
-    fx = np.empty((ns, ns))
-    hm = np.empty((ns, m))
-    lx = np.empty(ns)
-    lxx = np.empty((ns, ns))
-    Qx = np.empty(ns)
-    Qu = np.empty((m, 1))
-    Qxx = np.empty((ns, ns))
-    Quu = np.empty((m, m))
-    Qux = np.empty((m, ns))
-    VA = np.empty((ns, ns))
-    VB = np.empty((ns, m))
-    kj = np.empty((m, 1))
-    Kj = np.empty((m, ns))
-    kff = np.empty((N, m))
-    Kfb = np.empty((N, m, ns))
-    for j in range(N - 1, -1, -1):
-        x = X[j]
-        for i in range(ns):
-            lx[i] = 0.0
-            for r in range(ns):
-                lxx[i, r] = 0.0
-        if j > 0:
-            _ergodic_grad_hess(x, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, work, g, H, V)
-        for b in range(bar_idx.shape[0]):
-            s = x[bar_idx[b]]
-            ib = bar_idx[b]
-            if s > bar_hi[b]:
-                lx[ib] += dt * 2.0 * bar_w[b] * (s - bar_hi[b])
-                lxx[ib, ib] += dt * 2.0 * bar_w[b]
-            elif s < bar_lo[b]:
-                lx[ib] -= dt * 2.0 * bar_w[b] * (bar_lo[b] - s)
-                lxx[ib, ib] += dt * 2.0 * bar_w[b]
-        _discrete_jacobians(sys_id, x, Uact[j], p, dt, A, B, fx, hm)
-        for i in range(ns):
-            for c in range(ns):
-                acc = 0.0
-                for r in range(ns):
-                    acc += Vxx[i, r] * A[r, c]
-                VA[i, c] = acc
-            for c in range(m):
-                acc = 0.0
-                for r in range(ns):
-                    acc += Vxx[i, r] * B[r, c]
-                VB[i, c] = acc
-        for i in range(ns):
-            acc = lx[i]
-            for r in range(ns):
-                acc += A[r, i] * Vx[r]
-            Qx[i] = acc
-            for c in range(ns):
-                acc = lxx[i, c]
-                for r in range(ns):
-                    acc += A[r, i] * VA[r, c]
-                Qxx[i, c] = acc
-        for i in range(m):
-            acc = dt * R[i] * Uact[j, i]
-            for r in range(ns):
-                acc += B[r, i] * Vx[r]
-            Qu[i, 0] = acc
-            for c in range(m):
-                acc = (dt * R[i] + mu) if i == c else 0.0
-                for r in range(ns):
-                    acc += B[r, i] * VB[r, c]
-                Quu[i, c] = acc
-            for c in range(ns):
-                acc = 0.0
-                for r in range(ns):
-                    acc += B[r, i] * VA[r, c]
-                Qux[i, c] = acc
-        _solve_spd(Quu, Qu, kj, Lc, ysc)
-        _solve_spd(Quu, Qux, Kj, Lc, ysc)
-        for i in range(m):
-            kff[j, i] = -kj[i, 0]
-            for c in range(ns):
-                Kfb[j, i, c] = -Kj[i, c]
-        # V_x = Q_x - Qux' k ;  V_xx = Q_xx - Qux' Quu^-1 Qux   (with k = Quu^-1 Qu, K = Quu^-1 Qux)
-        for i in range(ns):
-            acc = Qx[i]
-            for r in range(m):
-                acc -= Qux[r, i] * kj[r, 0]
-            Vx[i] = acc
-            for c in range(ns):
-                acc = Qxx[i, c]
-                for r in range(m):
-                    acc -= Qux[r, i] * Kj[r, c]
-                Vxx[i, c] = acc
-        for i in range(ns):
-            for c in range(i + 1, ns):
-                s = 0.5 * (Vxx[i, c] + Vxx[c, i])
-                Vxx[i, c] = s
-                Vxx[c, i] = s
-    Xn = np.empty((N + 1, ns))
-    Un = np.empty((N, m))
-    ckn = np.empty((N + 1, M))
-    Jn = np.empty(N + 1)
-    Xn[0, :] = x0
-    ckn[0, :] = 0.0
-    Jn[0] = 0.0
-    for a in range(alphas.shape[0]):
-        J = feedback_rollout_cost(sys_id, p, Uact, dt, lim, spec, c_past, t_past, q, R, barrier, 0, Xn, Un, ckn, Jn,
-                                  X, kff, Kfb, alphas[a])
-        if J < J0:
-            U[:, :] = Un
-            return J0, J, True
-    U[:, :] = Uact
-    return J0, J0, False
-
-
-@njit(cache=True)
-def run_closed_loop(sys_id, p, x0, n_steps, dt, substeps, U0, lim, spec, q, R, barrier, gamma, beta, lam0, omega,
-                    max_backtracks, sac_every, mu, alphas, memory, q_per_horizon, X_out, U_out, eps_out):
-    """Receding-horizon ergodic control: SAC's cycle every `sac_every` control steps (0: never), then one iLQR step.
-
-    Memory and q per horizon as in kernels.run_closed_loop; the command is held over `substeps` plant
-    RK4 steps of dt/substeps (one output row each). Returns (accepted SAC actions, accepted iLQR steps).
-    """
-    ns = x0.shape[0]
-    N, m = U0.shape
-    Lam = spec[5]
-    phi = spec[6]
-    M = Lam.shape[0]
-    U = U0.copy()
-    has_sets = has_safety_sets(spec)
-    c_past = np.zeros(M)
-    t_past = 0.0
-    k1 = np.empty(ns)
-    k2 = np.empty(ns)
-    k3 = np.empty(ns)
-    k4 = np.empty(ns)
-    tmp = np.empty(ns)
-    ua = np.empty(m)
-    Xh = np.empty((N + 1, ns))
-    Uh = np.empty((N, m))
-    ckh = np.empty((N + 1, M))
-    Jh = np.empty(N + 1)
-    n_sac = 0
-    n_ilqr = 0
-    T = N * dt
-    X_out[0, :] = x0
-    for step in range(n_steps):
-        x = X_out[step * substeps]
-        tp = t_past if memory else 0.0
-        scale = (tp + T) / T if q_per_horizon else 1.0
-        have = sac_every > 0 and step % sac_every == 0
-        J = 0.0
-        if have:
-            _, J, ok = sac_plan(sys_id, p, x, U, dt, lim, spec, c_past, tp, q * scale, R, barrier, gamma, beta,
-                                lam0, omega, max_backtracks, Xh, Uh, ckh, Jh)
-            if ok:
-                n_sac += 1
-        _, _, ok = ilqr_refine(sys_id, p, x, U, dt, lim, spec, c_past, tp, q * scale, R, barrier, mu, alphas, Xh, Uh,
-                               ckh, Jh, J, have)
-        if ok:
-            n_ilqr += 1
-        _safe(x, U[0], lim, spec, has_sets, dt, ua)
-        h = dt / substeps
-        for sub in range(substeps):
-            row = step * substeps + sub
-            U_out[row, :] = ua
-            _rk4(sys_id, X_out[row], ua, p, h, X_out[row + 1], k1, k2, k3, k4, tmp)
-            update_memory(X_out[row + 1], spec, c_past, t_past, h)
-            t_past += h
-            eps = 0.0
-            for r in range(M):
-                d = c_past[r] - phi[r]
-                eps += Lam[r] * d * d
-            eps_out[row] = eps
-        for j in range(N - 1):
-            U[j, :] = U[j + 1, :]
-        U[N - 1, :] = 0.0
-    return n_sac, n_ilqr

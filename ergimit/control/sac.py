@@ -17,9 +17,8 @@ from dataclasses import asdict, dataclass, replace
 import numpy as np
 
 from ..definitions import TaskDefinition
-from ..systems import CartPole, DoubleIntegrator
 from ..trajectories import Trajectory
-from . import cbf, kernels
+from . import cbf, records
 
 
 CONTROLLERS = ("sac", "sac+ilqr")
@@ -66,30 +65,20 @@ class Reconstruction:
     config: SACConfig
 
 
-def _limits_and_barriers(plant, space, cfg: SACConfig, bounds=None):
-    """Rows of command limits and state barriers for a system (see kernels._limit)."""
-    if isinstance(plant, CartPole):
-        X = plant.track_half_length - 0.05
-        lim = np.array([[2, 3, -X, X, plant.speed_limit, plant.accel_limit, cfg.wall_alpha]], float)
-        soft = plant.track_half_length - cfg.track_soft_margin
-        vsoft = 0.9 * plant.speed_limit
-        td = space.hi[space.names.index("theta_dot")] if "theta_dot" in space.names else np.inf
-        bar = [(1, -td, td), (2, -soft, soft), (3, -vsoft, vsoft)]
-        return lim, bar
-    if isinstance(plant, DoubleIntegrator):
-        d = plant.dims
-        rows, bar = [], []
-        for i in range(d):
-            name = plant.state_names[i]
-            lo_b, hi_b = bounds[i] if bounds is not None else (
-                (space.lo[space.names.index(name)], space.hi[space.names.index(name)])
-                if name in space.names else (-np.inf, np.inf))
-            rows.append([i, d + i, lo_b, hi_b, plant.speed_limit, plant.accel_limit, cfg.wall_alpha])
-            if np.isfinite(lo_b):
-                bar.append((i, lo_b, hi_b))
-            bar.append((d + i, -0.9 * plant.speed_limit, 0.9 * plant.speed_limit))
-        return np.array(rows, float), bar
-    raise TypeError(f"no ergodic SAC set-up for {type(plant).__name__}")
+def limits_and_walls(plant, space, cfg: SACConfig, bounds=None):
+    """The system's input limits as a LIMIT array (walls' alpha from cfg) and its soft walls as a Walls record."""
+    names = plant.state_names
+    by_input = {lim.input: lim for lim in plant.input_limits(space, bounds)}
+    rows = []
+    for u in plant.input_names:
+        lim = by_input[u]
+        rows.append((names.index(lim.position) if lim.position is not None else -1,
+                     names.index(lim.velocity) if lim.velocity is not None else -1,
+                     lim.lo, lim.hi, lim.speed, lim.bound, cfg.wall_alpha))
+    walls = plant.walls(space, cfg, bounds)
+    return records.limits_array(rows), records.Walls(
+        np.array([names.index(w.state) for w in walls], np.int64), np.array([w.lo for w in walls], float),
+        np.array([w.hi for w in walls], float), np.full(len(walls), cfg.barrier_weight))
 
 
 def per_dimension_inv_h(basis) -> np.ndarray:
@@ -99,84 +88,79 @@ def per_dimension_inv_h(basis) -> np.ndarray:
     return 1.0 / np.where(k == 0, np.sqrt(L), np.sqrt(L / 2.0))
 
 
-def make_spec(definition: TaskDefinition, feat_idx, density_weight: float = 0.0, safety=None, plant=None):
-    """The kernels' task tuple: basis tables, phi_k, the density weight eta and the packed safety sets."""
+def make_task(definition: TaskDefinition, feat_idx, density_weight: float = 0.0, safety=None, plant=None):
+    """The kernels' task record: basis tables, phi_k, the density weight eta and the safety sets."""
     space, basis = definition.space, definition.basis
     feat_idx = np.asarray(feat_idx, np.int64)
+    M = basis.Lambda_k.shape[0]
     if safety:
-        rows, avoid, params = cbf.pack(safety, plant, basis.Lambda_k.shape[0], feat_idx)
+        sets = cbf.pack(safety, plant, M, feat_idx)
     else:
-        rows, avoid, params = (np.zeros((0, cbf.ROW)), np.zeros((0, basis.Lambda_k.shape[0])),
-                               np.zeros(3 + 2 * len(feat_idx)))
-    return (feat_idx, np.asarray(space.lo, float), basis.L.copy(), np.asarray(space.periodic, np.bool_),
-            per_dimension_inv_h(basis), basis.Lambda_k.copy(), np.asarray(definition.phi_k, float),
-            float(density_weight), rows, avoid, params)
+        sets = cbf.pack(None, None, M, feat_idx)
+    return records.Task(feat_idx, np.asarray(space.lo, float), basis.L.copy(), np.asarray(space.periodic, np.bool_),
+                        per_dimension_inv_h(basis), basis.Lambda_k.copy(), np.asarray(definition.phi_k, float),
+                        float(density_weight), **sets)
+
+
+def controller_record(cfg: SACConfig, n_inputs: int) -> records.Controller:
+    """The closed loop's settings from a SACConfig."""
+    ilqr = cfg.controller == "sac+ilqr"
+    return records.Controller(records.SAC_ILQR if ilqr else records.SAC,
+                              int(cfg.sac_every) if ilqr else max(1, int(cfg.replan_every)), float(cfg.q),
+                              np.full(n_inputs, cfg.R), float(cfg.gamma), float(cfg.beta), float(cfg.duration),
+                              float(cfg.omega), int(cfg.max_backtracks), float(cfg.ilqr_mu),
+                              np.array([1.0, 0.5, 0.25]), bool(cfg.memory), bool(cfg.q_per_horizon),
+                              int(cfg.substeps))
+
+
+def feature_indices(definition: TaskDefinition, plant) -> np.ndarray:
+    """Which states the definition's features are (refused in one sentence if they are not the plant's)."""
+    names = plant.state_names
+    try:
+        return np.array([names.index(n) for n in definition.space.names], np.int64)
+    except ValueError:
+        raise ValueError(f"the definition's features {definition.space.names} are not states of the "
+                         f"{plant.name} system ({', '.join(names)})") from None
 
 
 def reconstruct(definition: TaskDefinition, plant, duration: float, seed: int = 0,
                 config: SACConfig | None = None, x0=None, bounds=None, safety=None) -> Reconstruction:
-    """Run ergodic SAC on `plant` for `duration` s from x0 (default: the cart-pole hanging at rest).
+    """Run ergodic control on `plant` for `duration` s from x0 (default: the system's start, perturbed by the seed).
 
-    `bounds` (double integrator): per-position (lo, hi) box the commands keep the robot inside
-    (default: the definition's domain). `safety`: a cbf.SafetySet of keep-outs and learned avoid sets
-    that every command is projected onto. The seed draws the hanging start's theta = pi + U(-s, s),
-    s = config.start_spread (only when x0 is not given), and the initial nominal control.
+    `bounds` (systems with position limits, e.g. the double integrator): per-position (lo, hi) box the
+    commands keep the robot inside (default: the definition's domain). `safety`: a cbf.SafetySet of
+    keep-outs and learned avoid sets that every command is projected onto. The seed draws the start's
+    perturbation (the cart-pole's hanging theta = pi + U(-s, s), s = config.start_spread; only when x0
+    is not given) and the initial nominal control.
     """
     cfg = config or SACConfig()
     if cfg.controller not in CONTROLLERS:
         raise ValueError(f"unknown controller {cfg.controller!r}; known: {', '.join(CONTROLLERS)}")
     if cfg.controller == "sac+ilqr" and (cfg.replan_every != 1 or cfg.sac_every < 0):
         raise ValueError("sac+ilqr plans every control step (replan_every = 1) with sac_every >= 0")
-    space = definition.space
-    basis = definition.basis
-    sys_name = "cartpole" if isinstance(plant, CartPole) else "double_integrator"
     names = plant.state_names
-    try:
-        feat_idx = np.array([names.index(n) for n in space.names], np.int64)
-    except ValueError:
-        raise ValueError(f"the definition's features {space.names} are not states of {type(plant).__name__} "
-                         f"({', '.join(names)})") from None
+    feat_idx = feature_indices(definition, plant)
+    rng = np.random.default_rng(seed)
     if x0 is None:
-        if not isinstance(plant, CartPole):
-            raise ValueError("x0 is required for systems other than the cart-pole")
-        x0 = plant.hanging
-        rng = np.random.default_rng(seed)
-        x0[0] += rng.uniform(-cfg.start_spread, cfg.start_spread)
-    else:
-        rng = np.random.default_rng(seed)
+        x0 = plant.perturbed_start(rng, cfg.start_spread)
     x0 = np.asarray(x0, float).copy()
-    lim, bar = _limits_and_barriers(plant, space, cfg, bounds)
+    limits, walls = limits_and_walls(plant, definition.space, cfg, bounds)
     n_steps = int(round(duration / cfg.dt))
     rows = n_steps * cfg.substeps
     N = max(1, int(round(cfg.horizon / cfg.dt)))
-    U0 = np.zeros((N, plant.n_inputs))
-    U0[: max(1, N // 4)] = rng.normal(0.0, cfg.explore, size=(1, plant.n_inputs))
+    m = plant.n_inputs
+    U0 = np.zeros((N, m))
+    U0[: max(1, N // 4)] = rng.normal(0.0, cfg.explore, size=(1, m))
     X = np.empty((rows + 1, plant.n_states))
-    U = np.empty((rows, plant.n_inputs))
+    U = np.empty((rows, m))
     eps = np.empty(rows)
-    bar_idx = np.array([b[0] for b in bar], np.int64)
-    bar_lo = np.array([b[1] for b in bar], float)
-    bar_hi = np.array([b[2] for b in bar], float)
-    bar_w = np.full(len(bar), cfg.barrier_weight)
-    spec = make_spec(definition, feat_idx, cfg.density_weight, safety, plant)
-    barrier = (bar_idx, bar_lo, bar_hi, bar_w)
-    if cfg.controller == "sac+ilqr":
-        from . import ilqr
-        accepted, _ = ilqr.run_closed_loop(
-            kernels.SYSTEM_IDS[sys_name], plant.params, x0, n_steps, cfg.dt, cfg.substeps, U0, lim, spec, cfg.q,
-            np.full(plant.n_inputs, cfg.R), barrier, cfg.gamma, cfg.beta, cfg.duration, cfg.omega,
-            cfg.max_backtracks, cfg.sac_every, cfg.ilqr_mu, np.array([1.0, 0.5, 0.25]), cfg.memory,
-            cfg.q_per_horizon, X, U, eps)
-    else:
-        accepted = kernels.run_closed_loop(
-            kernels.SYSTEM_IDS[sys_name], plant.params, x0, n_steps, cfg.dt, cfg.substeps, max(1, cfg.replan_every),
-            U0, lim, spec, cfg.q, np.full(plant.n_inputs, cfg.R), barrier, cfg.gamma, cfg.beta, cfg.duration,
-            cfg.omega, cfg.max_backtracks, cfg.memory, cfg.q_per_horizon, X, U, eps)
+    task = make_task(definition, feat_idx, cfg.density_weight, safety, plant)
+    n_sac, _ = plant.kernels().closed_loop(plant._p(), x0, n_steps, cfg.dt, U0, limits, task, walls,
+                                           controller_record(cfg, m), X, U, eps)
     t = np.arange(rows + 1) * (cfg.dt / cfg.substeps)
-    u_rows = np.vstack([U, np.full((1, plant.n_inputs), np.nan)])
-    input_names = ("u",) if plant.n_inputs == 1 else tuple(f"u_{n}" for n in names[: plant.n_inputs])
-    traj = Trajectory(t=t, states=X, u=u_rows, state_names=names, input_names=input_names)
-    return Reconstruction(traj, eps, int(accepted), cfg)
+    u_rows = np.vstack([U, np.full((1, m), np.nan)])
+    traj = Trajectory(t=t, states=X, u=u_rows, state_names=names, input_names=plant.input_names)
+    return Reconstruction(traj, eps, int(n_sac), cfg)
 
 
 def with_overrides(cfg: SACConfig, **kw) -> SACConfig:

@@ -278,7 +278,7 @@ def _existing_config(folder: Path) -> dict | None:
 def _plant(config: dict | None, plant_path, folder: Path) -> dict:
     """The plant to write: the existing study's, or the nominal one (--plant, default the rig's)."""
     nominal = load_plant(plant_path)
-    if not isinstance(nominal, CartPole):
+    if nominal.name != "cartpole":
         raise InputError(f"{plant_path}: the plant of a cart-pole study must be a cartpole.")
     nominal = {k: v for k, v in nominal.to_dict().items() if k != "system"}
     if config is None:
