@@ -90,6 +90,31 @@ def cartpole_features(theta_dot_max: float | None = None, K: int | None = None) 
                         (True, False), K)
 
 
+def state_features(plant, names, K: int, boxes: dict | None = None) -> FeatureSpace:
+    """A feature space of states of `plant` by name: each state's box from `boxes` or the system's
+    `feature_box`, angles (the system's `angles`) periodic. Refused in one sentence naming the rule."""
+    names = tuple(names)
+    boxes = dict(boxes or {})
+    bad = [n for n in names if n not in plant.state_names]
+    if bad:
+        raise InputError(f"--features {','.join(names)}: {bad[0]!r} is not a state of the {plant.name} system "
+                         f"({', '.join(plant.state_names)}).")
+    lo, hi = [], []
+    for n in names:
+        try:
+            a, b = boxes[n] if n in boxes else plant.feature_box(n)
+        except KeyError:
+            raise InputError(f"--features: the {plant.name} system states no box for {n!r}; give one with "
+                             f"--box {n}=LO:HI.") from None
+        lo.append(float(a))
+        hi.append(float(b))
+    periodic = tuple(n in plant.angles for n in names)
+    problem = space_problem(names, lo, hi, periodic, K)
+    if problem:
+        raise InputError(f"--features {','.join(names)}: {problem}.")
+    return FeatureSpace(names, tuple(lo), tuple(hi), periodic, int(K))
+
+
 @dataclass
 class TaskDefinition:
     """A distribution over a feature space, as its coefficients phi_k, with how it was made."""

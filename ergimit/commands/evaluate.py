@@ -1,24 +1,40 @@
-"""`python -m ergimit evaluate RUN.csv [--plant PLANT.yaml]`: success time and ergodic metric as JSON."""
+"""`python -m ergimit evaluate RUN.csv [--plant PLANT.yaml] [--task TASK.json]`: a run's outcomes as JSON.
+
+For the cart-pole: success time and the ergodic metric against the true (upright) task, as in the
+study. With --task: also the ergodic metric against that definition, in its own feature space. Success
+is reported only for a system that defines a success set (the cart-pole).
+"""
 
 
 def add_arguments(p):
-    p.add_argument("run", metavar="RUN.csv", help="a cart-pole trajectory CSV (or gzip-compressed CSV)")
+    p.add_argument("run", metavar="RUN.csv", help="a trajectory CSV (or gzip-compressed CSV)")
     p.add_argument("--plant", default=None, metavar="PLANT.yaml", help="plant parameters (default: the study's cart-pole)")
+    p.add_argument("--task", default=None, metavar="TASK.json",
+                   help="a task definition: report the run's ergodic metric in its feature space")
 
 
 def run(args) -> int:
     import json
 
-    from ..evaluation import evaluate
+    from ..definitions import TaskDefinition
+    from ..errors import InputError
+    from ..evaluation import ergodic_metric_of, evaluate
     from ..systems import load_plant
     from ..trajectories import read_trajectory
 
     plant = load_plant(args.plant)
-    traj = read_trajectory(args.run)
+    traj = read_trajectory(args.run, columns=("t",) + plant.state_names + plant.input_names,
+                           optional=plant.input_names)
     if not traj.duration > 0:
-        from ..errors import InputError
         raise InputError(f"{args.run}: the run lasts 0 s (one row); evaluating it needs at least two rows.")
-    result = evaluate(traj)
-    result["left_track"] = bool(result["max_abs_x_m"] > plant.track_half_length)
+    if plant.name == "cartpole":
+        result = evaluate(traj)
+        result["left_track"] = bool(result["max_abs_x_m"] > plant.track_half_length)
+    else:
+        result = {"duration_s": traj.duration}
+    if args.task is not None:
+        definition = TaskDefinition.load(args.task)
+        result["task_ergodic_metric"] = ergodic_metric_of(traj, definition)
+        result["task_features"] = list(definition.space.names)
     print(json.dumps(result, indent=1))
     return 0

@@ -112,7 +112,8 @@ class System:
 
     and as methods: ``params`` (a property: the vector p the compiled functions read), ``input_limits(space,
     bounds)`` (one `InputLimit` per input), ``walls(space, config, bounds)`` (soft `Wall` s), and
-    ``start()`` (the default start, or None if a run must be given one).
+    ``start()`` (the default start, or None if a run must be given one) and, optionally,
+    ``feature_box(name)`` (the default box of a state used as a feature).
     """
 
     name: str = ""
@@ -154,6 +155,10 @@ class System:
     def start(self):
         """The default start (None: every run must be given x0)."""
         return None
+
+    def feature_box(self, name: str) -> tuple[float, float]:
+        """The default (lo, hi) of a state used as a feature (`learn --features`); a system may state none."""
+        raise KeyError(name)
 
     def perturbed_start(self, rng: np.random.Generator, spread: float) -> np.ndarray:
         """The default start with each state of `perturbed` moved by U(-spread, spread), drawn from rng in order."""
@@ -325,6 +330,8 @@ def system_problem(system: System) -> str | None:
 SHIPPED = {
     "cartpole": ("ergimit.systems.cartpole", "CartPole"),
     "double_integrator": ("ergimit.systems.double_integrator", "DoubleIntegrator"),
+    "unicycle": ("ergimit.systems.unicycle", "Unicycle"),
+    "two_link_arm": ("ergimit.systems.two_link_arm", "TwoLinkArm"),
 }
 
 

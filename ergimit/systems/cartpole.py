@@ -94,6 +94,13 @@ class CartPole(System):
         vsoft = 0.9 * self.speed_limit
         return (Wall("theta_dot", -td, td), Wall("x", -soft, soft), Wall("x_dot", -vsoft, vsoft))
 
+    def feature_box(self, name):
+        from ..definitions import THETA_DOT_MAX
+
+        return {"theta": (-np.pi, np.pi), "theta_dot": (-THETA_DOT_MAX, THETA_DOT_MAX),
+                "x": (-self.track_half_length, self.track_half_length),
+                "x_dot": (-self.speed_limit, self.speed_limit)}[name]
+
     def limit_command(self, x_dot: float, u: float, dt: float) -> float:
         """Clip u to the acceleration limit and so that one step keeps |x_c_dot| <= speed limit."""
         lo = max(-self.accel_limit, (-self.speed_limit - x_dot) / dt)
