@@ -161,3 +161,25 @@ def test_a_system_in_a_users_file_learns_reconstructs_and_evaluates_from_the_com
     upper_right = np.mean((xy[:, 0] > 1.0) & (xy[:, 1] > 1.0))
     print(f"lower-left {lower_left:.3f}, upper-right {upper_right:.3f}, metric {result['task_ergodic_metric']:.4g}")
     assert lower_left > 2 * upper_right, (lower_left, upper_right)
+
+
+def test_cartpole_with_four_features_keeps_the_cart_on_the_track_without_the_track_barrier():
+    """Expert positives and track-end negatives, track barrier off (benchmarks/track_features.py, seed 0, 30 s):
+    the (theta, theta_dot, x, x_dot) posneg keeps |x| <= 4 m for >= 95 % of the run, the paper's
+    (theta, theta_dot) posneg from the same demos does not."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    from track_features import demos  # noqa: E402
+
+    from ergimit.control.sac import reconstruct
+    from ergimit.definitions import cartpole_features, learn, state_features
+
+    plant, pos, neg = demos()
+    free = shipped("cartpole")(track_half_length=50.0)
+    two = learn(cartpole_features(), pos, neg)
+    four = learn(state_features(plant, ("theta", "theta_dot", "x", "x_dot"), 4), pos, neg)
+    inside = {label: np.mean(np.abs(reconstruct(d, free, 30.0, seed=0).trajectory.column("x")) <= 4.0)
+              for label, d in (("two", two), ("four", four))}
+    assert inside["four"] >= 0.95 and inside["two"] < 0.95, inside

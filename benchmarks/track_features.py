@@ -1,0 +1,83 @@
+"""Cart-pole with four features (theta, theta_dot, x, x_dot) against the paper's two, track barrier off.
+
+    python benchmarks/track_features.py [--seeds 3] [--duration 30] [--K4 4]
+
+Positives: the expert's three optimal demonstrations (energy-shaping swing-up, LQR balance; seed 0).
+Negatives: two scripted runs that push the hanging cart into each end of the track and hold it there
+(3 m/s^2 towards the end; the braking limit stops it 5 cm short). Both definitions are posneg
+(gamma = 0.5) from the same demos: (theta, theta_dot) with K = 10, and the four states with K = --K4
+(the 4-D basis has (K+1)^4 terms); a posonly definition over the four states tells what the negatives add. The reconstructions run on the study's cart-pole with its track
+barrier switched off (track_half_length 50 m: the braking limit and the soft wall on x are then far
+away; the speed limit and the other walls stay), so only the definition can keep the cart near the
+centre. Prints, per definition and seed, the share of the run with |x| <= 4 m, the time in the
+success set and the wall time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from ergimit.control.sac import reconstruct
+from ergimit.definitions import cartpole_features, learn, state_features
+from ergimit.evaluation import success_time
+from ergimit.study.expert import expert_attempts
+from ergimit.systems import CartPole
+from ergimit.trajectories import Trajectory
+
+
+def track_end_run(plant: CartPole, side: float, seconds: float = 30.0) -> Trajectory:
+    dt = 1.0 / plant.sample_rate
+    n = int(seconds * plant.sample_rate)
+    X = np.empty((n, 4))
+    U = np.full((n, 1), np.nan)
+    X[0] = plant.hanging
+    for i in range(n - 1):
+        x, v = X[i, 2], X[i, 3]
+        edge = side * (plant.track_half_length - 0.05)
+        room = side * (edge - x) - v * abs(v) / (2 * plant.accel_limit)   # braking room towards the end
+        u = side * 3.0 if room > 0.05 else -side * min(plant.accel_limit, abs(v) / dt) * np.sign(side * v)
+        U[i, 0] = plant.limit_command(v, u, dt)
+        X[i + 1] = plant.step(X[i], U[i], dt)
+    return Trajectory(np.arange(n) * dt, X, U, source=f"track end {side:+.0f}")
+
+
+def demos():
+    """(plant, positives, negatives): the expert's three optimal demos and the two track-end runs."""
+    plant = CartPole()
+    dt = 1.0 / plant.sample_rate
+    pos = [Trajectory(np.arange(len(s)) * dt, s, u[:, None], source=f"expert {a}")
+           for _, a, s, u in expert_attempts(plant, 0) if a <= 3]
+    return plant, pos, [track_end_run(plant, +1.0), track_end_run(plant, -1.0)]
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seeds", type=int, default=3)
+    ap.add_argument("--duration", type=float, default=30.0)
+    ap.add_argument("--K4", type=int, default=4)
+    args = ap.parse_args(argv)
+    plant, pos, neg = demos()
+    for d in neg:
+        print(f"negative {d.source}: |x| > 4 m for {np.mean(np.abs(d.column('x')) > 4):.0%} of its {d.duration:.0f} s")
+    defs = {"theta,theta_dot (K=10)": learn(cartpole_features(), pos, neg),
+            f"theta,theta_dot,x,x_dot (K={args.K4})": learn(
+                state_features(plant, ("theta", "theta_dot", "x", "x_dot"), args.K4), pos, neg),
+            f"posonly, 4 features (K={args.K4})": learn(
+                state_features(plant, ("theta", "theta_dot", "x", "x_dot"), args.K4), pos)}
+    free = CartPole(track_half_length=50.0)
+    for label, d in defs.items():
+        for seed in range(args.seeds):
+            t0 = time.perf_counter()
+            traj = reconstruct(d, free, args.duration, seed=seed).trajectory
+            wall = time.perf_counter() - t0
+            x = traj.column("x")
+            print(f"{label:30s} seed {seed}: |x| <= 4 m for {np.mean(np.abs(x) <= 4.0):6.1%}, max|x| "
+                  f"{np.abs(x).max():6.2f} m, success {success_time(traj):5.1f} s, {wall:6.1f} s wall", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
