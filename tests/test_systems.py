@@ -136,6 +136,7 @@ def _circle(path, cx, cy, r, T=20.0, w=0.5):
     path.write_text("t,x,y,heading,v,omega\n" + "\n".join(",".join(repr(float(v)) for v in row) for row in rows) + "\n")
 
 
+@pytest.mark.slow  # compiles the controller's loops for the user's system (about a minute from a cold cache)
 def test_a_system_in_a_users_file_learns_reconstructs_and_evaluates_from_the_command_line(tmp_path, capsys):
     """Demos circling the lower-left of the floor (positive) and the upper-right (negative): the posneg
     reconstruction of the user's unicycle spends more time lower-left than upper-right."""
