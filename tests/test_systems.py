@@ -184,3 +184,15 @@ def test_cartpole_with_four_features_keeps_the_cart_on_the_track_without_the_tra
     inside = {label: np.mean(np.abs(reconstruct(d, free, 30.0, seed=0).trajectory.column("x")) <= 4.0)
               for label, d in (("two", two), ("four", four))}
     assert inside["four"] >= 0.95 and inside["two"] < 0.95, inside
+
+
+def test_evaluate_reports_success_only_where_the_system_states_a_success_set(tmp_path, capsys, monkeypatch):
+    uni = shipped("unicycle")
+    (tmp_path / "plant.yaml").write_text("system: unicycle\n")
+    (tmp_path / "run.csv").write_text("t,x,y,heading,v,omega\n0,0.2,1,0,,\n1,0.7,1,0,,\n2,0.1,1,0,,\n3,0.3,1,0,,\n")
+    args = ["evaluate", str(tmp_path / "run.csv"), "--plant", str(tmp_path / "plant.yaml")]
+    assert main(args) == 0
+    assert "success_time_s" not in json.loads(capsys.readouterr().out)
+    monkeypatch.setattr(uni, "success", {"x": 0.5})   # |x| < 0.5: rows 0 and 2 (each holds for 1 s)
+    assert main(args) == 0
+    assert json.loads(capsys.readouterr().out)["success_time_s"] == 2.0

@@ -2,7 +2,7 @@
 
 For the cart-pole: success time and the ergodic metric against the true (upright) task, as in the
 study. With --task: also the ergodic metric against that definition, in its own feature space. Success
-is reported only for a system that defines a success set (the cart-pole).
+time is reported only for a system that states a success set (`System.success`).
 """
 
 
@@ -27,11 +27,21 @@ def run(args) -> int:
                            optional=plant.input_names)
     if not traj.duration > 0:
         raise InputError(f"{args.run}: the run lasts 0 s (one row); evaluating it needs at least two rows.")
-    if plant.name == "cartpole":
+    if plant.name == "cartpole":   # the study's outcomes: its success set and the metric against the true task
         result = evaluate(traj)
         result["left_track"] = bool(result["max_abs_x_m"] > plant.track_half_length)
     else:
         result = {"duration_s": traj.duration}
+        if plant.success:
+            import numpy as np
+
+            from ..trajectories import wrap_angle
+
+            inside = np.ones(len(traj.t), bool)
+            for name, half in plant.success.items():
+                v = traj.column(name)
+                inside &= np.abs(wrap_angle(v) if name in plant.angles else v) < half
+            result["success_time_s"] = float(np.sum(np.diff(traj.t) * inside[:-1]))
     if args.task is not None:
         definition = TaskDefinition.load(args.task)
         result["task_ergodic_metric"] = ergodic_metric_of(traj, definition)

@@ -109,6 +109,8 @@ class System:
     - ``f(x, u, p, out)``, ``dfdx(x, u, p, out)``, ``h(x, p, out)``: compiled (``numba.njit``)
       functions writing x_dot = g(x) + h(x) u, its Jacobian in x (n x n) and h(x) (n x m) into out;
     - ``perturbed``: the states a seed perturbs, each by U(-spread, spread), from ``start()``;
+    - ``success`` (optional): a success set, ``{state: half-width}`` of a box about 0 (angles wrapped),
+      which `evaluate` reports the time inside of;
 
     and as methods: ``params`` (a property: the vector p the compiled functions read), ``input_limits(space,
     bounds)`` (one `InputLimit` per input), ``walls(space, config, bounds)`` (soft `Wall` s), and
@@ -121,6 +123,7 @@ class System:
     inputs: tuple = ()
     angles: tuple = ()
     perturbed: tuple = ()
+    success: dict | None = None  # a success set, if the system has one: {state: half-width about 0} (angles wrapped)
     f = dfdx = h = None
 
     # -- what the controller reads ---------------------------------------------------------
@@ -253,8 +256,8 @@ def system_problem(system: System) -> str | None:
     names, inputs = system.state_names, system.input_names
     if len(set(names)) != len(names) or len(set(inputs)) != len(inputs):
         return "state names and input names must not repeat"
-    for attr in ("angles", "perturbed"):
-        bad = [a for a in getattr(system, attr) if a not in names]
+    for attr in ("angles", "perturbed", "success"):
+        bad = [a for a in (getattr(system, attr) or ()) if a not in names]
         if bad:
             return f"{attr} names {bad[0]!r}, which is not a state ({', '.join(names)})"
     if not system.name or not isinstance(system.name, str):

@@ -65,6 +65,7 @@ class CartPole(System):
     inputs = (("u", "m/s^2"),)
     angles = ("theta",)
     perturbed = ("theta",)       # the protocol's hanging start, theta = pi + U(-spread, spread)
+    success = {"theta": 0.4, "theta_dot": 0.75}   # the study's success set (evaluation.SUCCESS_THETA, ..._DOT)
     f = staticmethod(cartpole_f)
     dfdx = staticmethod(cartpole_dfdx)
     h = staticmethod(cartpole_h)
