@@ -29,8 +29,9 @@ def recorded_plant(task: str):
 def add_arguments(p):
     p.add_argument("task", metavar="TASK.json", help="a task definition file, or 'upright' for the true cart-pole task")
     p.add_argument("--plant", default=None, metavar="PLANT.yaml|STUDY",
-                   help="plant parameters: a plant YAML, a study folder or its study.yaml (default: the plant recorded "
-                        "in the definition's provenance, else the study's cart-pole)")
+                   help="the system and its parameters: a plant YAML (system: a shipped system or a Python file "
+                        "defining one), a study folder or its study.yaml (default: the plant recorded in the "
+                        "definition's provenance, else the study's cart-pole)")
     p.add_argument("--duration", type=float, default=30.0, help="seconds to run")
     p.add_argument("--seed", "--seeds", dest="seed", type=int, default=0,
                    help="draws the hanging start theta = pi + U(-0.01, 0.01) rad and the first nominal push")
@@ -45,7 +46,8 @@ def run(args) -> int:
     from ..control.sac import reconstruct
     from ..definitions import TaskDefinition, cartpole_features, upright
     from ..errors import InputError
-    from ..systems import CartPole, load_plant, plant_from_dict
+    from ..control.sac import feature_indices
+    from ..systems import load_plant, plant_from_dict
     from ..trajectories import check_output, write_trajectory
 
     check_seed(args.seed)
@@ -56,12 +58,21 @@ def run(args) -> int:
     plant = plant_from_dict(recorded, source=plant_path) if recorded is not None else load_plant(args.plant)
     if recorded is not None:
         print(f"ergimit reconstruct: on the plant recorded in {args.task} (the plant of its demos).", file=sys.stderr)
-    if not isinstance(plant, CartPole):
-        raise InputError(f"{plant_path}: reconstruct runs the cart-pole; use the Python API for other systems.")
-    check_duration(args.duration, plant.sample_rate)
+    check_duration(args.duration, getattr(plant, "sample_rate", None))
     check_output(args.out, inputs=[p for p in (args.task, args.plant, args.safety) if p not in (None, "upright", "learned")])
-    space = cartpole_features()
-    definition = upright(space) if args.task == "upright" else TaskDefinition.load(args.task, expect=space)
+    if args.task == "upright":
+        if plant.name != "cartpole":
+            raise InputError(f"upright: the true task of the cart-pole; the plant {plant_path} is a {plant.name}.")
+        definition = upright(cartpole_features())
+    else:
+        definition = TaskDefinition.load(args.task, expect=cartpole_features() if plant.name == "cartpole" else None)
+        try:
+            feature_indices(definition, plant)
+        except ValueError as exc:
+            raise InputError(f"{args.task}: {exc}.") from None
+    if plant.start() is None:
+        raise InputError(f"{plant_path}: the {plant.name} system states no default start, which reconstruct "
+                         f"runs from; use the Python API (reconstruct(..., x0=...)).")
     safety = None
     if args.safety == "learned":
         raise InputError("--safety learned: a learned avoid set needs features that are positions of a double "
@@ -72,7 +83,7 @@ def run(args) -> int:
         safety = load_safety(args.safety)
         check_against(safety, plant, args.safety)
     if args.duration >= 60:   # a long run says what it is doing before it starts
-        print(f"ergimit reconstruct: running {args.duration:g} s of control at {plant.sample_rate:g} Hz into "
+        print(f"ergimit reconstruct: running {args.duration:g} s of control into "
               f"{args.out} ...", file=sys.stderr, flush=True)
     result = reconstruct(definition, plant, args.duration, seed=args.seed, config=cfg, safety=safety)
     write_trajectory(args.out, result.trajectory)

@@ -39,7 +39,7 @@ def run(args) -> int:
     from ..definitions import TaskDefinition
     from ..errors import InputError
     from ..study.results import reconstruction_name
-    from ..systems import CartPole, load_plant
+    from ..systems import load_plant
     from ..trajectories import write_trajectory
     from .controller_options import check_duration, check_seed, controller_config
 
@@ -48,8 +48,8 @@ def run(args) -> int:
     check_duration(args.duration)
     config = controller_config(args)
     plant = load_plant(args.study)
-    if not isinstance(plant, CartPole):
-        raise InputError(f"{args.study}: reconstruct-subject runs the cart-pole.")
+    if plant.name != "cartpole":
+        raise InputError(f"{args.study}: reconstruct-subject runs the study's cart-pole, not a {plant.name}.")
     check_duration(args.duration, plant.sample_rate)
     total = len(args.definitions) * len(args.seeds)
     definitions = [(Path(path).stem, TaskDefinition.load(path)) for path in args.definitions]   # all checked first
