@@ -91,14 +91,16 @@ def run(args) -> int:
 
     from ..errors import InputError
 
+    from ..systems import load_plant
+
     read = read_trajectory
-    if args.features is None and args.plant is None and not args.box:
-        space = cartpole_features(args.theta_dot_max, args.K)
+    plant = load_plant(args.plant) if args.plant is not None else None
+    if args.features is None and not args.box and (plant is None or plant.name == "cartpole"):
+        space = cartpole_features(args.theta_dot_max, args.K)   # the paper's (theta, theta_dot)
     else:
         from ..definitions import state_features
-        from ..systems import load_plant
 
-        plant = load_plant(args.plant)
+        plant = plant or load_plant(None)
         names = args.features.split(",") if args.features else ["theta", "theta_dot"]
         boxes = {}
         for item in args.box:
@@ -121,14 +123,14 @@ def run(args) -> int:
     if same:
         raise InputError(f"{same[1]}: the same file as the positive {same[0]}; a demonstration is either what to do "
                          f"or what not to do.")
-    plant = recorded_plant_of(args.plant)
+    recorded = recorded_plant_of(args.plant)
     check_output(args.out, inputs=[*args.positives, *args.negative])
     pos = [read(f) for f in args.positives]
     neg = [read(f) for f in args.negative]
     check_size(args.K, [len(d.t) for d in pos + neg])
     definition = learn(space, pos, neg, uniform=args.uniform, negative_weight=args.negative_weight)
-    if plant is not None:
-        definition.provenance["plant"] = plant
+    if recorded is not None:
+        definition.provenance["plant"] = recorded
     definition.save(args.out)
     print(f"wrote {args.out}: {definition.provenance['method']} from {len(pos)} positive and {len(neg)} negative demos")
     return 0
