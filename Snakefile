@@ -20,6 +20,7 @@ include: "workflow/rules/study.smk"
 include: "workflow/rules/select.smk"
 include: "workflow/rules/learn.smk"
 include: "workflow/rules/reconstruct.smk"
+include: "workflow/rules/baselines.smk"
 include: "workflow/rules/evaluate.smk"
 include: "workflow/rules/stats.smk"
 include: "workflow/rules/figures.smk"
@@ -39,6 +40,8 @@ rule cartpole_all:
         f"{R}/stats/comparisons.csv",
         multiext(f"{R}/stats/", "equivalence.csv", "bootstrap.csv", "mixed_model.csv", "power.csv", "learning.csv"),
         multiext(f"{R}/figures/fig", "2.png", "3.png", "4.png"),
+        f"{R}/stats/baselines.csv",
+        f"{R}/figures/baselines.png",
         f"{R}/summary.md",
         f"{R}/report/index.html",
         SUBJECT_PAGES,

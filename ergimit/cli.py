@@ -33,8 +33,12 @@ PIPELINE_STEPS = {
     "select": ("ergimit.commands.select", "select a subject's positive and negative demos from a study (selection.csv)"),
     "learn-subject": ("ergimit.commands.learn_subject", "learn all of a subject's task definitions from its selection.csv"),
     "reconstruct-subject": ("ergimit.commands.reconstruct_subject", "reconstruct a subject's task definitions for every seed"),
+    "baselines-subject": ("ergimit.commands.baselines_subject",
+                          "train a subject's baselines (bc, bc-knn, bc-neg) on its demos and run each closed loop"),
     "metrics": ("ergimit.commands.metrics", "evaluate every demo and reconstruction into metrics.csv"),
     "stats": ("ergimit.commands.stats", "the study's paired comparisons (comparisons.csv) from metrics.csv"),
+    "stats-baselines": ("ergimit.commands.stats_baselines",
+                        "the task definitions against the baselines (baselines.csv), their figure and paragraph"),
     "stats-review": ("ergimit.commands.stats_review", "equivalence, bootstrap CIs, mixed model and power tables"),
     "stats-learning": ("ergimit.commands.stats_learning", "success by set and its contrasts (learning.csv)"),
     "figures": ("ergimit.commands.figures", "the paper's Figs. 2-4 from the pipeline's results (PNG and PDF)"),
@@ -70,10 +74,14 @@ EXAMPLES = {
     "learn-subject": "python -m ergimit learn-subject S01/selection.csv --out-dir S01/definitions",
     "reconstruct-subject": "python -m ergimit reconstruct-subject S01/posneg.json --study results/study --seeds 0 1 "
                            "--out S01/reconstructions/posneg",
+    "baselines-subject": "python -m ergimit baselines-subject S01/selection.csv --study results/study --seeds 0 1 "
+                         "--out S01/baselines",
     "metrics": "python -m ergimit metrics --selection S01/selection.csv --reconstructions S01/reconstructions/posneg "
                "--study results/study --out S01/metrics.csv",
     "stats": "python -m ergimit stats metrics.csv --validated validated.json --out-comparisons comparisons.csv "
              "--out-subjects subjects.csv",
+    "stats-baselines": "python -m ergimit stats-baselines metrics.csv --validated validated.json --out baselines.csv "
+                       "--figure baselines --summary baselines.md",
     "stats-review": "python -m ergimit stats-review metrics.csv --validated validated.json "
                     "--out-equivalence equivalence.csv --out-bootstrap bootstrap.csv --out-mixed mixed_model.csv "
                     "--out-power power.csv",

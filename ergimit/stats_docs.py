@@ -4,6 +4,8 @@ the three in step with the tables' column constants)."""
 
 from __future__ import annotations
 
+from .baselines.docs import baselines_table_docs
+
 _PAIR = {"comparison": "the comparison, a_vs_b (posonly_vs_demos, posneg_vs_demos, posneg_vs_posonly, "
                        "negonly_vs_demos)",
          "outcome": "success_time_s (s inside the success set, higher is better) or ergodic_metric "
@@ -143,4 +145,5 @@ def table_docs() -> dict[str, tuple[str, str, dict[str, str]]]:
             {"subject": "subject id", "set": "set number", "attempt": "attempt number within the set",
              "label": "positive or negative for a deliberate demonstration, else empty",
              "success_time_s": "time inside the success set (s)", "duration_s": "the attempt's duration (s)"}),
+        **baselines_table_docs(),
     }

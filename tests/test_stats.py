@@ -427,6 +427,7 @@ def test_table_docs_cover_every_column_and_docs_method_lists_them():
     from pathlib import Path
 
     from ergimit.stats import COMPARISON_COLUMNS, VALUE_COLUMNS
+    from ergimit.stats.baselines import BASELINE_COLUMNS
     from ergimit.stats.learning import ATTEMPT_COLUMNS, LEARNING_COLUMNS
     from ergimit.stats.power import POWER_COLUMNS
     from ergimit.stats.robustness import BOOTSTRAP_COLUMNS, EQUIVALENCE_COLUMNS, MIXED_COLUMNS
@@ -435,7 +436,7 @@ def test_table_docs_cover_every_column_and_docs_method_lists_them():
     docs = table_docs()
     expected = {"comparisons": COMPARISON_COLUMNS, "subjects": VALUE_COLUMNS, "equivalence": EQUIVALENCE_COLUMNS,
                 "bootstrap": BOOTSTRAP_COLUMNS, "mixed_model": MIXED_COLUMNS, "learning": LEARNING_COLUMNS,
-                "power": POWER_COLUMNS, "attempts": ATTEMPT_COLUMNS}
+                "power": POWER_COLUMNS, "attempts": ATTEMPT_COLUMNS, "baselines": BASELINE_COLUMNS}
     assert set(docs) == set(expected)
     method = (Path(__file__).resolve().parents[1] / "docs" / "method.md").read_text()
     for name, (title, caption, columns) in docs.items():

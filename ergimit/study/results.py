@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ..baselines import BASELINE_SOURCES
 from ..definitions import FeatureSpace, TaskDefinition, upright
 from ..errors import InputError
 from ..evaluation import ergodic_metric_of, success_time
@@ -30,7 +31,7 @@ if TYPE_CHECKING:
 METRICS_COLUMNS = ("subject", "source", "item", "success_time_s", "ergodic_metric")
 DEMO_SOURCES = {"positive": "demo_pos", "negative": "demo_neg"}
 DEFINITION_SOURCES = ("posonly", "negonly", "posneg", "expert")
-SOURCES = tuple(DEMO_SOURCES.values()) + DEFINITION_SOURCES
+SOURCES = tuple(DEMO_SOURCES.values()) + DEFINITION_SOURCES + BASELINE_SOURCES   # baselines: ergimit/baselines
 _RECONSTRUCTION = re.compile(r"^(?P<definition>[a-z]+)_(?P<seed>\d+)\.csv$")
 
 
@@ -49,8 +50,9 @@ def reconstruction_files(folder: str | Path) -> list[tuple[str, int, Path]]:
 
 
 def subject_metrics(selection_csv: str | Path, reconstruction_dir: str | Path | None, space: FeatureSpace,
-                    success: tuple[float, float]) -> list[tuple]:
-    """Metric rows of one subject: its demonstrations (positive, then negative), then its reconstructions."""
+                    success: tuple[float, float], baseline_dir: str | Path | None = None) -> list[tuple]:
+    """Metric rows of one subject: its demonstrations (positive, then negative), its reconstructions, then
+    its baselines' runs (results/baselines/<subject>/runs, ergimit.baselines.study)."""
     truth = upright(space)
     subject = read_selection(selection_csv).subject
 
@@ -62,6 +64,10 @@ def subject_metrics(selection_csv: str | Path, reconstruction_dir: str | Path | 
             for p in demo_paths(selection_csv, role)]
     if reconstruction_dir is not None:
         rows += [row(d, str(seed), p) for d, seed, p in reconstruction_files(reconstruction_dir)]
+    if baseline_dir is not None:
+        from ..baselines.study import baseline_runs
+
+        rows += [row(b, str(seed), p) for b, seed, p in baseline_runs(baseline_dir)]
     return rows
 
 

@@ -109,6 +109,13 @@ def reconstruction_dirs(subject):
     return [f"{R}/reconstructions/{subject}"] if definitions(subject) else []
 
 
+def baseline_dirs(subject):
+    """[the subject's baselines folder], or [] if it has no definition whose demos a baseline learns from."""
+    from ergimit.baselines.study import training_sets
+
+    return [f"{R}/baselines/{subject}"] if training_sets(checkpoints.select_demos.get(subject=subject).output.table) else []
+
+
 def learn_arguments(wildcards, input):
     """The demos of one definition as `learn` arguments: positives, --negative N each, --uniform (negonly)."""
     plan = EXPERT_DEFINITIONS if wildcards.subject == EXPERT else SUBJECT_DEFINITIONS

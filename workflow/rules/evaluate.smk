@@ -1,4 +1,4 @@
-"""Both outcomes of every demonstration and reconstruction: results/metrics.csv (the results contract)."""
+"""Both outcomes of every demonstration, reconstruction and baseline run: results/metrics.csv (the results contract)."""
 
 
 rule evaluate:
@@ -6,6 +6,7 @@ rule evaluate:
         tables=[selection_table(s) for s in ALL_SUBJECTS],
         demos=[f"{R}/selection/{s}/demos" for s in ALL_SUBJECTS],
         reconstructions=lambda wildcards: [d for s in ALL_SUBJECTS for d in reconstruction_dirs(s)],
+        baselines=lambda wildcards: [d for s in ALL_SUBJECTS for d in baseline_dirs(s)],
         study=STUDY["study"],
     output:
         f"{R}/metrics.csv",
@@ -17,4 +18,4 @@ rule evaluate:
         ENV
     shell:
         "python -m ergimit metrics --selection {input.tables} --reconstructions {input.reconstructions}"
-        " --study {input.study} {params.features} --out {output} > {log} 2>&1"
+        " --baselines {input.baselines} --study {input.study} {params.features} --out {output} > {log} 2>&1"

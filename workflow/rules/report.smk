@@ -62,6 +62,7 @@ rule summarize:
         reconstructions=lambda wildcards: [d for s in SUBJECTS for d in reconstruction_dirs(s)],
         validated=f"{R}/validated/study.json",
         study=STUDY["study"],
+        baselines=f"{R}/stats/baselines.md",
         arm=[f"{R}/arm/summary.md"] if config["raw_dir"] is None else [],   # a user's study has no arm part
     output:
         report(f"{R}/summary.md", caption="../report/summary.rst", category="1. Summary"),
@@ -76,4 +77,4 @@ rule summarize:
         "python -m ergimit summarize --comparisons {input.comparisons} --values {input.values}"
         " --expert-reconstructions {input.expert_reconstructions} --reconstructions {input.reconstructions}"
         " --validated {input.validated} --study {input.study} --duration {params.duration} --gap {params.gap}"
-        " --append {input.arm} --out {output} > {log} 2>&1"
+        " --append {input.baselines} {input.arm} --out {output} > {log} 2>&1"
