@@ -18,6 +18,7 @@ import pytest
 import yaml
 
 from ergimit.study.format import read_study, write_participants, write_trials
+from ergimit.baselines import BASELINE_SOURCES
 from ergimit.study.results import METRICS_COLUMNS, SOURCES
 from ergimit.stats import COMPARISON_COLUMNS
 
@@ -59,9 +60,10 @@ def test_results_contract(results):
             if source.startswith("demo_"):
                 assert all(i.startswith("s") and "a" in i for i in items)
                 continue
-            assert sorted(items) == sorted(str(s) for s in SEEDS)   # every seed of every definition
+            assert sorted(items) == sorted(str(s) for s in SEEDS)   # every seed of every definition and baseline
+            runs = results / "baselines" / subject / "runs" if source in BASELINE_SOURCES else folder
             for seed in SEEDS:
-                path = folder / f"{source}_{seed}.csv"
+                path = runs / f"{source}_{seed}.csv"
                 assert path.read_text().startswith("t,theta,theta_dot,x,x_dot,u\n")
     first = pd.read_csv(results / "reconstructions" / "expert" / f"expert_{SEEDS[0]}.csv")
     assert first["t"].iloc[-1] == pytest.approx(CONFIG["reconstruction"]["duration"])
@@ -145,11 +147,15 @@ def test_verify_names_the_table_of_a_changed_reconstruction(results, tmp_path):
 
 
 def test_rerun_of_removed_outputs_gives_the_same_bytes(work, results):
-    """Outputs removed (as after a crash) are rebuilt byte for byte: selection, reconstructions, tables, figures."""
+    """Outputs removed (as after a crash) are rebuilt byte for byte: selection, reconstructions, baselines (policy
+    files retrained with the same seeds, their runs), tables, figures."""
     keep = {p: (results / p).read_bytes() for p in TABLES + ("figures/fig4.png", "figures/fig4.pdf",
                                                             "reconstructions/S01/posneg_0.csv",
+                                                            "baselines/S01/policies/bc_0.json",
+                                                            "baselines/S01/policies/bc-neg_1.json",
+                                                            "baselines/S01/runs/bc-knn_0.csv",
                                                             "selection/S02/selection.csv")}
-    for p in ("metrics.csv", "stats", "figures/fig4.png", "reconstructions/S01", "selection/S02"):
+    for p in ("metrics.csv", "stats", "figures/fig4.png", "reconstructions/S01", "baselines/S01", "selection/S02"):
         target = results / p
         shutil.rmtree(target) if target.is_dir() else target.unlink()
     out = snakemake(work, *small_args(work))
@@ -186,6 +192,9 @@ def test_a_subject_without_negatives_gets_a_note_and_is_counted(results, tmp_pat
     assert note == ["only 0 unsuccessful attempts in set 1 (3 needed): no negative demonstrations"]
     assert sorted(p.name for p in (r / "definitions" / "S02").iterdir()) == ["posonly.json"]
     assert sorted(p.name for p in (r / "reconstructions" / "S02").glob("*.csv")) == [f"posonly_{s}.csv" for s in SEEDS]
+    # the baselines of posonly's demos, none of posneg's
+    assert sorted(p.name for p in (r / "baselines" / "S02" / "policies").iterdir()) == sorted(
+        f"{b}_{s}.json" for b in ("bc", "bc-knn") for s in SEEDS)
     table = pd.read_csv(r / "stats" / "comparisons.csv", keep_default_na=False).set_index(["comparison", "outcome"])
     for comparison in ("posneg_vs_demos", "posneg_vs_posonly", "negonly_vs_demos"):
         row = table.loc[(comparison, "success_time_s")]

@@ -9,7 +9,7 @@ def add_arguments(p) -> None:
     p.add_argument("--selection", nargs="+", required=True, metavar="selection.csv", help="each subject's selection")
     p.add_argument("--values", required=True, metavar="subjects.csv")
     p.add_argument("--figures", nargs="+", required=True, metavar="FIG.png",
-                   help="the study's figures, named fig2.png ... fig6.png (those present)")
+                   help="the study's figures, named fig2.png ... fig6.png and baselines.png (those present)")
     p.add_argument("--example", default=None, metavar="fig3.json", help="Fig. 3's subject and why")
     p.add_argument("--stats", nargs="*", default=[], metavar="TABLE.csv", help="statistics tables to show")
     p.add_argument("--summary", required=True, metavar="summary.md")

@@ -15,8 +15,8 @@ METHOD_COLORS = {**{k: COLORS[k] for k in ("demos", "posonly", "negonly", "posne
                  "bc": "#17A2B8", "bc-knn": "#8C564B", "bc-neg": "#E377C2"}
 METHOD_MARKERS = {"demos": "s", "posonly": "o", "negonly": "o", "posneg": "o", "bc": "^", "bc-knn": "v",
                   "bc-neg": "D"}
-OUTCOME_LABELS = {"success_time_s": "success time (s), higher is better",
-                  "ergodic_metric": "ergodic metric vs the upright, lower is better"}
+OUTCOME_LABELS = {"success_time_s": "success time (s)\nhigher is better",
+                  "ergodic_metric": "ergodic metric vs the upright\nlower is better"}
 METHODS = ("demos", "posonly", "negonly", "posneg") + BASELINE_SOURCES
 
 
@@ -48,6 +48,6 @@ def baselines_figure(metrics, subjects: list[str], title: str = ""):
     axes[-1].set_xticks(np.arange(len(subjects)), subjects, rotation=90 if len(subjects) > 12 else 0)
     axes[-1].set_xlim(-0.6, len(subjects) - 0.4)
     axes[0].legend(loc="lower center", bbox_to_anchor=(0.5, 1.0), ncol=len(METHODS), fontsize=7)
-    fig.suptitle(title or f"{len(subjects)} subjects: demonstrations, task definitions and baselines "
+    fig.suptitle(title or f"{len(subjects)} subjects: demonstrations, task definitions and baselines\n"
                           "(marker: mean over seeds; dots: each seed)")
     return fig

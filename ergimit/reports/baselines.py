@@ -10,14 +10,19 @@ out, where they beat the ergodic definitions included.
 
 from __future__ import annotations
 
-import numpy as np
-import pandas as pd
+from typing import TYPE_CHECKING
 
-from ..baselines import BASELINE_SOURCES
-from ..stats.baselines import BASELINE_COMPARISONS, judge
+import numpy as np
+
+if TYPE_CHECKING:   # the report pages import this module for its caption, without the statistics stack
+    import pandas as pd
 
 NAMES = {"bc": "behaviour cloning (bc)", "bc-knn": "k-nearest neighbours (bc-knn)",
          "bc-neg": "behaviour cloning with the negatives' hinge (bc-neg)", "posneg": "posneg", "posonly": "posonly"}
+FIGURE_CAPTION = ("The standard learners beside the task definitions, subject by subject",
+                  "Every method of every subject side by side: the mean over its positive demos, the posonly, "
+                  "negonly and posneg reconstructions, and the baselines bc, bc-knn (trained on posonly's demos) "
+                  "and bc-neg (posneg's), run from the same hanging starts; marker: mean over seeds, dots: each seed.")
 OUTCOME_WORDS = {"success_time_s": "success time", "ergodic_metric": "ergodic metric"}
 
 
@@ -27,6 +32,8 @@ def _fmt(v, digits=3) -> str:
 
 def claim_verdict(rows: pd.DataFrame, alpha: float = 0.05) -> tuple[str, list[str]]:
     """(verdict, per-outcome judgements) of "a beats b" from its two rows (module docstring)."""
+    from ..stats.baselines import judge
+
     judged = [judge(r, alpha) for _, r in rows.iterrows()]
     if all(j == "a better" for j in judged):
         return "holds", judged
@@ -36,7 +43,9 @@ def claim_verdict(rows: pd.DataFrame, alpha: float = 0.05) -> tuple[str, list[st
 
 
 def baselines_paragraph(table: pd.DataFrame, alpha: float = 0.05, duration: float | None = None) -> str:
-    """Markdown section: the verdict rule, each claim's verdict with its numbers, and the methods' means."""
+    """Markdown section: the verdict rule, each claim's verdict with its numbers."""
+    from ..stats.baselines import BASELINE_COMPARISONS
+
     lines = ["## The standard learners from the same demonstrations", "",
              "Beside the task definitions, the field's standard learners were trained on exactly the "
              "demonstrations each definition is learned from (bc and bc-knn: posonly's positives; bc-neg: "
@@ -70,7 +79,3 @@ def baselines_paragraph(table: pd.DataFrame, alpha: float = 0.05, duration: floa
         lines += [""] + [f"- {r.comparison}: {r.n_excluded} of {r.n_subjects} subjects excluded ({r.excluded})."
                          for r in excluded.drop_duplicates("comparison").itertuples(index=False)]
     return "\n".join(lines) + "\n"
-
-
-def baseline_names() -> tuple[str, ...]:
-    return BASELINE_SOURCES

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..study.select import EXPERT, Selection
+from .baselines import FIGURE_CAPTION
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -305,6 +306,7 @@ FIG_CAPTIONS = {
     "fig6": ("Fig. 6: robot arm, cleaning around an object",
              "A positive and a negative demonstration; the posneg definition with one run's measured path over the "
              "coverage grid; the scores of every run per definition."),
+    "baselines": FIGURE_CAPTION,   # the standard learners beside the definitions (ergimit/reports/baselines.py)
 }
 
 
@@ -337,7 +339,7 @@ def index_page(title: str, selections: list[Selection], values: pd.DataFrame, fi
                     f"left out of the comparisons that need them: {esc(', '.join(excluded))} (see their pages).</div>")
     body += ['<h2 id="summary">Summary: our numbers beside the paper\'s</h2>', markdown_html(summary, shift=2),
              '<h2 id="figures">Figures</h2>']
-    for key in ("fig4", "fig2", "fig3", "fig5", "fig6"):
+    for key in ("fig4", "fig2", "fig3", "baselines", "fig5", "fig6"):
         if key in figures:
             head, caption = FIG_CAPTIONS[key]
             if key == "fig3" and example:

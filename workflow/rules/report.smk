@@ -34,7 +34,7 @@ rule report_index:
         values=f"{R}/stats/subjects.csv",
         stats=stats_tables,
         tables=[selection_table(s) for s in ALL_SUBJECTS],
-        figures=multiext(f"{R}/figures/fig", "4.png", "2.png", "3.png"),
+        figures=multiext(f"{R}/figures/fig", "4.png", "2.png", "3.png") + [f"{R}/figures/baselines.png"],
         arm_figures=multiext(f"{R}/arm/figures/fig", "5.png", "6.png") if config["raw_dir"] is None else [],
         example=f"{R}/figures/fig3.json",
         summary=f"{R}/summary.md",
