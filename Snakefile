@@ -51,5 +51,5 @@ rule cartpole_all:
 rule all:
     input:
         rules.cartpole_all.input,
-        ARM_OUTPUTS if config["raw_dir"] is None else [],   # a user's study: its own analysis only
+        ARM_OUTPUTS + ARM_BASELINE_OUTPUTS if config["raw_dir"] is None else [],   # a user's study: its own analysis only
     default_target: True

@@ -50,6 +50,8 @@ PIPELINE_STEPS = {
     "arm-demos": ("ergimit.commands.arm_demos", "record the paper's arm demonstration set with a scripted operator"),
     "arm-teleop": ("ergimit.commands.arm_teleop", "record an arm demonstration with the arrow keys in the pybullet GUI"),
     "arm-run": ("ergimit.commands.arm_run", "learn the arm task definitions from demos and run each on the simulated arm"),
+    "arm-baselines": ("ergimit.commands.arm_baselines",
+                      "the baselines on an arm task (position -> velocity policies), and their table beside posneg"),
     "arm-summary": ("ergimit.commands.arm_summary", "merge the arm runs' tables and write the arm results summary"),
     "arm-figures": ("ergimit.commands.arm_figures", "draw the arm tasks' Figs. 5 and 6 from the arm runs"),
 }
@@ -106,6 +108,8 @@ EXAMPLES = {
     "arm-teleop": "python -m ergimit arm-teleop --task reaching --out demo.csv",
     "arm-run": "python -m ergimit arm-run --task reaching --demos arm/reaching/demos --duration 20 "
                "--out arm/reaching/runs",
+    "arm-baselines": "python -m ergimit arm-baselines --task reaching --demos arm/reaching/demos --runs 2 "
+                     "--duration 20 --out arm/baselines/reaching",
     "arm-summary": "python -m ergimit arm-summary arm/reaching/runs arm/cleaning/runs --out-dir arm/summary",
     "arm-figures": "python -m ergimit arm-figures --reaching arm/reaching/runs --cleaning arm/cleaning/runs "
                    "--cleaning-demos arm/cleaning/demos --out-dir arm/figures",

@@ -22,7 +22,7 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     from ..figures.baselines import baselines_figure
     from ..figures.style import savefig
-    from ..reports.baselines import baselines_paragraph
+    from ..reports.baselines import baselines_paragraph, means_lines
     from ..stats import format_table
     from ..stats.baselines import compare_baselines, method_values
     from ..study.results import read_metrics
@@ -31,10 +31,12 @@ def run(args) -> int:
 
     subjects = validated_subjects(args.validated)
     metrics = read_metrics(args.metrics)
-    table = compare_baselines(method_values(metrics, subjects), subjects)
+    extra = [s for s in dict.fromkeys(metrics["subject"]) if s not in subjects]   # the expert
+    values = method_values(metrics, subjects + extra)
+    table = compare_baselines(values, subjects)
     atomic_write_text(args.out, format_table(table))
     savefig(baselines_figure(metrics, subjects), args.figure)
-    text = baselines_paragraph(table, args.alpha, args.duration)
+    text = baselines_paragraph(table, args.alpha, args.duration, means_lines(values, subjects))
     atomic_write_text(args.summary, text)
     print(text)
     return 0

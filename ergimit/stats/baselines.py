@@ -33,11 +33,11 @@ def method_values(metrics: pd.DataFrame, subjects: list[str]) -> pd.DataFrame:
     for subject in subjects:
         for outcome in OUTCOMES:
             row = {"subject": subject, "outcome": outcome}
-            for method in METHODS:
+            for method in METHODS + ("expert",):
                 key = (subject, _SOURCE.get(method, method))
                 row[method] = float(means.loc[key, outcome]) if key in means.index else np.nan
             rows.append(row)
-    return pd.DataFrame(rows, columns=["subject", "outcome", *METHODS])
+    return pd.DataFrame(rows, columns=["subject", "outcome", *METHODS, "expert"])
 
 
 def compare_baselines(values: pd.DataFrame, subjects: list[str]) -> pd.DataFrame:

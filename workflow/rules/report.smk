@@ -63,7 +63,7 @@ rule summarize:
         validated=f"{R}/validated/study.json",
         study=STUDY["study"],
         baselines=f"{R}/stats/baselines.md",
-        arm=[f"{R}/arm/summary.md"] if config["raw_dir"] is None else [],   # a user's study has no arm part
+        arm=[f"{R}/arm/summary.md", f"{R}/arm/baselines.md"] if config["raw_dir"] is None else [],   # a user's study has no arm part
     output:
         report(f"{R}/summary.md", caption="../report/summary.rst", category="1. Summary"),
     params:
