@@ -218,3 +218,30 @@ def read_seeds():
     from small_pipeline import SMALL
 
     return yaml.safe_load(SMALL.read_text())["reconstruction"]["seeds"]
+
+
+def test_the_arm_baselines_train_on_the_definitions_demos_and_keep_the_planners_limits():
+    """Arm: the training sets are select_demos' (posonly's for bc and bc-knn, posneg's for bc-neg), and a
+    policy demanding 1 m/s towards a corner gets the planner's speed limit and stops inside the workspace box."""
+    from ergimit.arm.plan import ArmPlanner, select_demos
+    from ergimit.arm.tasks import get_task
+    from ergimit.baselines.arm import arm_training_sets, velocity_tracking_run
+
+    task = get_task("reaching")
+    xy = lambda i: Trajectory(np.arange(3) / 10, np.full((3, 4), 0.01 * i), np.empty((3, 0)),
+                              state_names=("x", "y", "x_dot", "y_dot"), input_names=(), source=f"d{i}")
+    demos = [(xy(i), "positive") for i in range(4)] + [(xy(10 + i), "negative") for i in range(2)]
+    sets = arm_training_sets(task, demos)
+    assert sets["bc"] == (select_demos(task, demos, "posonly")[0], []) and sets["bc-knn"] == sets["bc"]
+    assert sets["bc-neg"] == select_demos(task, demos, "posneg")
+
+    class Corner:
+        def act(self, x, out):
+            out[:] = 1.0
+            return out
+
+    planner = ArmPlanner()
+    run = velocity_tracking_run(Corner(), task, task.bounds.mean(axis=1), 20.0, planner)
+    assert np.max(np.abs(run.states[:, 2:])) <= planner.speed_limit + 1e-12
+    assert np.all(run.states[:, :2] <= task.bounds[:, 1] + 1e-9) and np.all(run.states[:, :2] >= task.bounds[:, 0] - 1e-9)
+    assert run.states[-1, 0] > task.bounds[0, 1] - 0.02   # it did go to the corner
