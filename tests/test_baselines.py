@@ -245,3 +245,20 @@ def test_the_arm_baselines_train_on_the_definitions_demos_and_keep_the_planners_
     assert np.max(np.abs(run.states[:, 2:])) <= planner.speed_limit + 1e-12
     assert np.all(run.states[:, :2] <= task.bounds[:, 1] + 1e-9) and np.all(run.states[:, :2] >= task.bounds[:, 0] - 1e-9)
     assert run.states[-1, 0] > task.bounds[0, 1] - 0.02   # it did go to the corner
+
+
+def test_trainings_forward_pass_is_the_policys_bit_for_bit():
+    """The training loop's vectorisable forward pass does the same operations in the same order as the one
+    a saved policy acts with."""
+    from ergimit.baselines import mlp
+
+    rng = np.random.default_rng(0)
+    theta = mlp.glorot_init(rng, 5, 64, 1) + rng.normal(0, 0.1, mlp.n_params(5, 64, 1))
+    W2T = np.empty((64, 64))
+    mlp._transpose_w2(theta, 5, 64, 1, W2T)
+    for z in rng.normal(0, 2, size=(100, 5)):
+        a, b = [np.empty(64) for _ in range(2)], [np.empty(64) for _ in range(2)]
+        ya, yb = np.empty(1), np.empty(1)
+        mlp.forward(theta, 5, 64, 1, z, a[0], a[1], ya)
+        mlp.forward_fast(theta, W2T, 5, 64, 1, z, b[0], b[1], yb)
+        assert ya[0] == yb[0] and np.array_equal(a[1], b[1])

@@ -68,8 +68,43 @@ def forward(theta, n_in, H, m, z, h1, h2, y):
 
 
 @njit(cache=True)
+def forward_fast(theta, W2T, n_in, H, m, z, h1, h2, y):
+    """`forward` with the H x H layer summed through W2T = W2 transposed, one input unit at a time: every
+    pre-activation still starts at its bias and adds W2[j, i] h1[i] for i = 0, 1, ... in order (the same
+    operations, the same bits), but the inner loop runs along contiguous memory, which the compiler can
+    vectorise without reassociating anything. Training's forward pass."""
+    W1, b1, W2, b2, W3, b3 = _views(theta, n_in, H, m)
+    for j in range(H):
+        acc = b1[j]
+        for i in range(n_in):
+            acc += W1[j, i] * z[i]
+        h1[j] = fp.tanh(acc)
+    for j in range(H):
+        h2[j] = b2[j]
+    for i in range(H):
+        hi = h1[i]
+        for j in range(H):
+            h2[j] += W2T[i, j] * hi
+    for j in range(H):
+        h2[j] = fp.tanh(h2[j])
+    for o in range(m):
+        acc = b3[o]
+        for i in range(H):
+            acc += W3[o, i] * h2[i]
+        y[o] = acc
+
+
+@njit(cache=True)
+def _transpose_w2(theta, n_in, H, m, W2T):
+    W2 = _views(theta, n_in, H, m)[2]
+    for j in range(H):
+        for i in range(H):
+            W2T[i, j] = W2[j, i]
+
+
+@njit(cache=True)
 def _backward(theta, grad, n_in, H, m, z, h1, h2, gy, d1, d2):
-    """Add dL/dtheta of one sample to grad, given gy = dL/dy."""
+    """Add dL/dtheta of one sample to grad, given gy = dL/dy (d1 summed over j in order, along rows of W2)."""
     W1, b1, W2, b2, W3, b3 = _views(theta, n_in, H, m)
     gW1, gb1, gW2, gb2, gW3, gb3 = _views(grad, n_in, H, m)
     for o in range(m):
@@ -86,10 +121,13 @@ def _backward(theta, grad, n_in, H, m, z, h1, h2, gy, d1, d2):
         for i in range(H):
             gW2[j, i] += d2[j] * h1[i]
     for i in range(H):
-        acc = 0.0
-        for j in range(H):
-            acc += d2[j] * W2[j, i]
-        d1[i] = acc * (1.0 - h1[i] * h1[i])
+        d1[i] = 0.0
+    for j in range(H):
+        dj = d2[j]
+        for i in range(H):
+            d1[i] += dj * W2[j, i]
+    for i in range(H):
+        d1[i] = d1[i] * (1.0 - h1[i] * h1[i])
     for j in range(H):
         gb1[j] += d1[j]
         for i in range(n_in):
@@ -121,13 +159,15 @@ def train(theta, Z, T, Zn, Tn, H, batches, neg_batches, lr, neg_weight, margin, 
     p2 = 1.0
     steps, B = batches.shape
     Bn = neg_batches.shape[1]
+    W2T = np.empty((H, H))
     for step in range(steps):
+        _transpose_w2(theta, n_in, H, m, W2T)
         for r in range(P):
             grad[r] = 0.0
         loss = 0.0
         for b in range(B):
             i = batches[step, b]
-            forward(theta, n_in, H, m, Z[i], h1, h2, y)
+            forward_fast(theta, W2T, n_in, H, m, Z[i], h1, h2, y)
             for o in range(m):
                 e = y[o] - T[i, o]
                 loss += e * e / B
@@ -135,7 +175,7 @@ def train(theta, Z, T, Zn, Tn, H, batches, neg_batches, lr, neg_weight, margin, 
             _backward(theta, grad, n_in, H, m, Z[i], h1, h2, gy, d1, d2)
         for b in range(Bn):
             i = neg_batches[step, b]
-            forward(theta, n_in, H, m, Zn[i], h1, h2, y)
+            forward_fast(theta, W2T, n_in, H, m, Zn[i], h1, h2, y)
             dist2 = 0.0
             for o in range(m):
                 e = y[o] - Tn[i, o]
@@ -168,9 +208,11 @@ def mean_squared_error(theta, Z, T, H):
     h1 = np.empty(H)
     h2 = np.empty(H)
     y = np.empty(m)
+    W2T = np.empty((H, H))
+    _transpose_w2(theta, n_in, H, m, W2T)
     acc = 0.0
     for i in range(Z.shape[0]):
-        forward(theta, n_in, H, m, Z[i], h1, h2, y)
+        forward_fast(theta, W2T, n_in, H, m, Z[i], h1, h2, y)
         for o in range(m):
             e = y[o] - T[i, o]
             acc += e * e
