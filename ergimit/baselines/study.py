@@ -86,7 +86,13 @@ def write_subject_baselines(selection_csv: str | Path, plant, seeds, duration: f
             save_policy(tmp / "policies" / f"{baseline}_{int(seed)}.json", policy)
             run = run_policy(policy, plant, duration, seed, config)
             write_trajectory(tmp / "runs" / run_name(baseline, seed), run)
+            derived = [d for d in policy.training["positives"] + policy.training.get("negatives", [])
+                       if d["u"] != "recorded"]
+            note = (f"; u derived from x_dot in {len(derived)} demos, "
+                    f"{sum(d.get('dropped_beyond_accel_limit', 0) for d in derived)} of "
+                    f"{sum(d['samples'] for d in derived)} samples beyond the plant's acceleration limit dropped"
+                    if derived else "")
             log(f"{baseline} seed {seed}: trained on {len(positives)} positive and {len(negatives)} negative "
-                f"demos of {demos['definition']}, {len(run.t)} rows")
+                f"demos of {demos['definition']}{note}, {len(run.t)} rows")
     shutil.rmtree(out, ignore_errors=True)
     tmp.replace(out)
