@@ -37,7 +37,9 @@ set-resources:
   learn_subject:   {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   learn:           {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   reconstruct:     {runtime: 15, mem_mb: 1000, cpus_per_task: 1}
+  baselines:       {runtime: 15, mem_mb: 1000, cpus_per_task: 1}   # 14 s CPU, 175 MB (small: 3 baselines x 2 seeds x 15 s)
   evaluate:        {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
+  stats_baselines: {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   stats:           {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   stats_review:    {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}   # 6-11 s, 260 MB (24 subjects)
   stats_learning:  {runtime: 10, mem_mb: 1000, cpus_per_task: 1}   # 18-37 s, 290 MB (reads every attempt)
@@ -49,6 +51,8 @@ set-resources:
   arm_demos:       {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
   arm_run:         {runtime: 20, mem_mb: 2000, cpus_per_task: 2}   # threads: 2 (--jobs), one run per worker
   arm_summary:     {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+  arm_baselines:   {runtime: 30, mem_mb: 2000, cpus_per_task: 1}   # one process: 3 baselines x runs, each executed on the arm
+  arm_baselines_table: {runtime: 5, mem_mb: 1000, cpus_per_task: 1}
   arm_figures:     {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
   sweep_learn:       {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   sweep_reconstruct: {runtime: 15, mem_mb: 1000, cpus_per_task: 1}
