@@ -98,8 +98,9 @@ def arm_baselines(task: TaskLayout, demos, runs: int, seed: int, duration: float
     return table
 
 
-def side_by_side(arm_metrics: pd.DataFrame, baseline_metrics: pd.DataFrame, compare=("posneg",)) -> pd.DataFrame:
-    """Per task and method (posneg, then the baselines): runs, mean and range of the score, runs with contact."""
+def side_by_side(arm_metrics: pd.DataFrame, baseline_metrics: pd.DataFrame,
+                 compare=("posonly", "posneg")) -> pd.DataFrame:
+    """Per task and method (posonly and posneg, then the baselines): runs, mean and range of the score, runs with contact."""
     frame = pd.concat([arm_metrics[arm_metrics["definition"].isin(compare)], baseline_metrics], ignore_index=True)
     rows = []
     for (task, method), g in frame.groupby(["task", "definition"], sort=False):

@@ -53,11 +53,12 @@ def run(args) -> int:
         arm = pd.read_csv(args.arm_metrics, dtype={"collided": str})
         table = side_by_side(arm, pd.concat(frames, ignore_index=True))
         atomic_write_text(args.out_table, format_table(table))
-        lines = ["## Robot arm: the standard learners beside posneg", "",
+        lines = ["## Robot arm: the standard learners beside the definitions", "",
                  "bc, bc-knn (posonly's demonstrations) and bc-neg (posneg's) as policies from end-effector position "
                  "to velocity, from the starts of the definitions' runs under the planner's limits, executed on the "
-                 "simulated arm and scored from its measured end effector (reaching: 1 if it reached the target "
-                 "without touching the obstacle; cleaning: coverage of the allowed area, 0 on touching the object). "
+                 "simulated arm and scored from its measured end effector, as the definitions' runs are (reaching: "
+                 "1 if it reached the target without touching the obstacle; cleaning: coverage of the allowed area, "
+                 "0 if too near the object or touching it); posonly and posneg are the definitions' own runs. "
                  "No test: a handful of runs per method; the numbers as measured.", "",
                  "| task | method | runs | mean score | min | max | runs with contact |",
                  "| --- | --- | --- | --- | --- | --- | --- |"]
