@@ -20,7 +20,7 @@ from ergimit.control.sac import SACConfig, reconstruct
 from ergimit.definitions import cartpole_features, upright
 from ergimit.evaluation import success_time
 from ergimit.study.expert import optimal_demonstration
-from ergimit.study.select import EXPERT, SUBJECT_DEFINITIONS, demo_paths, read_selection
+from ergimit.study.select import EXPERT, EXPERT_DEFINITIONS, SUBJECT_DEFINITIONS, demo_paths, read_selection
 from ergimit.systems import load_plant
 from ergimit.trajectories import Trajectory, format_rows
 
@@ -179,7 +179,7 @@ def test_every_baseline_trains_on_exactly_its_definitions_demonstrations(results
             definition = spec["training"]["definition"]
             assert definition == ("expert" if subject == EXPERT else TRAINING_DEFINITION[learner])
             assert definition in learnable
-            roles = {"expert": ("positive",)}.get(definition, SUBJECT_DEFINITIONS[definition])
+            roles = {**SUBJECT_DEFINITIONS, **EXPERT_DEFINITIONS}[definition]
             want = {role: [p.name for p in demo_paths(table, role)] if role in roles and
                     (role == "positive" or learner == "bc-neg") else [] for role in ("positive", "negative")}
             seen = {"positive": [d["source"] for d in spec["training"]["positives"]],

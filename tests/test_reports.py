@@ -40,8 +40,8 @@ def layouts(report, tmp_path_factory):
 def test_every_page_loads_its_figures_and_links_only_what_exists(report, layouts):
     assert "index.html" in layouts and len(layouts) >= 3
     for name, m in layouts.items():
-        # index: Figs. 4, 2, 3, 5, 6 and the 3 calibration figures; a subject: demos and definitions
-        assert (m["images"], m["broken"]) == ((8, 0) if name == "index.html" else (2, 0)), name
+        # index: Figs. 4, 2, 3, the baselines', 5, 6 and the 3 calibration figures; a subject: demos and definitions
+        assert (m["images"], m["broken"]) == ((9, 0) if name == "index.html" else (2, 0)), name
         assert m["missing_anchors"] == [], name
         for href in m["anchors"]:
             if not href.startswith("#"):
