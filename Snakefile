@@ -20,6 +20,7 @@ include: "workflow/rules/study.smk"
 include: "workflow/rules/select.smk"
 include: "workflow/rules/learn.smk"
 include: "workflow/rules/reconstruct.smk"
+include: "workflow/rules/baselines.smk"
 include: "workflow/rules/evaluate.smk"
 include: "workflow/rules/stats.smk"
 include: "workflow/rules/figures.smk"
@@ -41,6 +42,8 @@ rule cartpole_all:
                  "runs.csv", "densities.csv"),
         list(REPLICATE_TABLES.values()),
         multiext(f"{R}/figures/fig", "2.png", "3.png", "4.png"),
+        f"{R}/stats/baselines.csv",
+        f"{R}/figures/baselines.png",
         f"{R}/summary.md",
         f"{R}/report/index.html",
         SUBJECT_PAGES,
@@ -50,5 +53,5 @@ rule cartpole_all:
 rule all:
     input:
         rules.cartpole_all.input,
-        ARM_OUTPUTS if config["raw_dir"] is None else [],   # a user's study: its own analysis only
+        ARM_OUTPUTS + ARM_BASELINE_OUTPUTS if config["raw_dir"] is None else [],   # a user's study: its own analysis only
     default_target: True

@@ -33,9 +33,13 @@ PIPELINE_STEPS = {
     "select": ("ergimit.commands.select", "select a subject's positive and negative demos from a study (selection.csv)"),
     "learn-subject": ("ergimit.commands.learn_subject", "learn all of a subject's task definitions from its selection.csv"),
     "reconstruct-subject": ("ergimit.commands.reconstruct_subject", "reconstruct a subject's task definitions for every seed"),
+    "baselines-subject": ("ergimit.commands.baselines_subject",
+                          "train a subject's baselines (bc, bc-knn, bc-neg) on its demos and run each closed loop"),
     "metrics": ("ergimit.commands.metrics", "evaluate every demo and reconstruction into metrics.csv"),
     "stats": ("ergimit.commands.stats", "the paired comparisons and non-inferiority tests of the paper's claims"),
     "stats-review": ("ergimit.commands.stats_review", "bootstrap CIs, mixed model and power tables"),
+    "stats-baselines": ("ergimit.commands.stats_baselines",
+                        "the task definitions against the baselines (baselines.csv), their figure and paragraph"),
     "run-stats": ("ergimit.commands.run_stats", "each reconstruction's stays and spin, each definition's density"),
     "stats-learning": ("ergimit.commands.stats_learning", "success by set and its contrasts (learning.csv)"),
     "figures": ("ergimit.commands.figures", "the paper's Figs. 2-4 from the pipeline's results (PNG and PDF)"),
@@ -47,6 +51,8 @@ PIPELINE_STEPS = {
     "arm-demos": ("ergimit.commands.arm_demos", "record the paper's arm demonstration set with a scripted operator"),
     "arm-teleop": ("ergimit.commands.arm_teleop", "record an arm demonstration with the arrow keys in the pybullet GUI"),
     "arm-run": ("ergimit.commands.arm_run", "learn the arm task definitions from demos and run each on the simulated arm"),
+    "arm-baselines": ("ergimit.commands.arm_baselines",
+                      "the baselines on an arm task (position -> velocity policies), and their table beside posneg"),
     "arm-summary": ("ergimit.commands.arm_summary", "merge the arm runs' tables and write the arm results summary"),
     "arm-figures": ("ergimit.commands.arm_figures", "draw the arm tasks' Figs. 5 and 6 from the arm runs"),
 }
@@ -71,10 +77,14 @@ EXAMPLES = {
     "learn-subject": "python -m ergimit learn-subject S01/selection.csv --out-dir S01/definitions",
     "reconstruct-subject": "python -m ergimit reconstruct-subject S01/posneg.json --plant results/study --seeds 0 1 "
                            "--out S01/reconstructions/posneg",
+    "baselines-subject": "python -m ergimit baselines-subject S01/selection.csv --study results/study --seeds 0 1 "
+                         "--out S01/baselines",
     "metrics": "python -m ergimit metrics --selection S01/selection.csv --reconstructions S01/reconstructions/posneg "
                "--study results/study --out S01/metrics.csv",
     "stats": "python -m ergimit stats metrics.csv --validated validated.json --out-comparisons comparisons.csv "
              "--out-subjects subjects.csv --out-noninferiority noninferiority.csv",
+    "stats-baselines": "python -m ergimit stats-baselines metrics.csv --validated validated.json --out baselines.csv "
+                       "--figure baselines --summary baselines.md",
     "stats-review": "python -m ergimit stats-review metrics.csv --validated validated.json "
                     "--out-bootstrap bootstrap.csv --out-mixed mixed_model.csv --out-power power.csv",
     "run-stats": "python -m ergimit run-stats --definitions definitions/S01/posneg.json --reconstructions "
@@ -101,6 +111,8 @@ EXAMPLES = {
     "arm-teleop": "python -m ergimit arm-teleop --task reaching --out demo.csv",
     "arm-run": "python -m ergimit arm-run --task reaching --demos arm/reaching/demos --duration 20 "
                "--out arm/reaching/runs",
+    "arm-baselines": "python -m ergimit arm-baselines --task reaching --demos arm/reaching/demos --runs 2 "
+                     "--duration 20 --out arm/baselines/reaching",
     "arm-summary": "python -m ergimit arm-summary arm/reaching/runs arm/cleaning/runs --out-dir arm/summary",
     "arm-figures": "python -m ergimit arm-figures --reaching arm/reaching/runs --cleaning arm/cleaning/runs "
                    "--cleaning-demos arm/cleaning/demos --out-dir arm/figures",

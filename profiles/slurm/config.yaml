@@ -40,6 +40,8 @@ set-resources:
   reconstruct_replicate: {runtime: 15, mem_mb: 1000, cpus_per_task: 1}   # as reconstruct, other seeds
   evaluate:        {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
   evaluate_replicate: {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
+  baselines:       {runtime: 15, mem_mb: 1000, cpus_per_task: 1}   # 14 s CPU, 175 MB (small: 3 baselines x 2 seeds x 15 s)
+  stats_baselines: {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   stats:           {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   stats_replicate: {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   run_stats:       {runtime: 10, mem_mb: 1000, cpus_per_task: 1}   # reads every reconstruction
@@ -54,6 +56,8 @@ set-resources:
   arm_demos:       {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
   arm_run:         {runtime: 20, mem_mb: 2000, cpus_per_task: 2}   # threads: 2 (--jobs), one run per worker
   arm_summary:     {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
+  arm_baselines:   {runtime: 30, mem_mb: 2000, cpus_per_task: 1}   # one process: 3 baselines x runs, each executed on the arm
+  arm_baselines_table: {runtime: 5, mem_mb: 1000, cpus_per_task: 1}
   arm_figures:     {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
   sweep_learn:       {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   sweep_reconstruct: {runtime: 15, mem_mb: 1000, cpus_per_task: 1}

@@ -35,7 +35,7 @@ rule report_index:
         values=f"{R}/stats/subjects.csv",
         stats=stats_tables,
         tables=[selection_table(s) for s in ALL_SUBJECTS],
-        figures=multiext(f"{R}/figures/fig", "4.png", "2.png", "3.png"),
+        figures=multiext(f"{R}/figures/fig", "4.png", "2.png", "3.png") + [f"{R}/figures/baselines.png"],
         arm_figures=multiext(f"{R}/arm/figures/fig", "5.png", "6.png") if config["raw_dir"] is None else [],
         example=f"{R}/figures/fig3.json",
         summary=f"{R}/summary.md",
@@ -66,7 +66,8 @@ rule summarize:
         runs=f"{R}/stats/runs.csv",
         densities=f"{R}/stats/densities.csv",
         validated=f"{R}/validated/study.json",
-        arm=[f"{R}/arm/summary.md"] if config["raw_dir"] is None else [],   # a user's study has no arm part
+        baselines=f"{R}/stats/baselines.md",
+        arm=[f"{R}/arm/summary.md", f"{R}/arm/baselines.md"] if config["raw_dir"] is None else [],   # a user's study has no arm part
     output:
         report(f"{R}/summary.md", caption="../report/summary.rst", category="1. Summary"),
     params:
@@ -85,4 +86,4 @@ rule summarize:
         "python -m ergimit summarize --comparisons {input.comparisons} --noninferiority {input.noninferiority}"
         " --values {input.values} --runs {input.runs} --densities {input.densities} {params.replicate}"
         " --validated {input.validated} --duration {params.duration} --gap {params.gap}"
-        " --negative-weight {params.weight} --append {input.arm} --about {params.about:q} --out {output} > {log} 2>&1"
+        " --negative-weight {params.weight} --append {input.baselines} {input.arm} --about {params.about:q} --out {output} > {log} 2>&1"
