@@ -5,7 +5,7 @@ arm's definitions choose theirs (`ergimit.arm.plan.select_demos`: bc and bc-knn 
 posneg's), as pairs of the demonstrated position and the velocity the operator commanded there. In closed
 loop the policy's velocity is what the planner's double integrator is asked to reach within one control
 step, under the planner's own limits (acceleration, speed, braking room before the workspace box:
-`kernels._limit` with the rows of `ergimit.control.sac` for the box); the path it makes is executed on the
+`kernels.limit_command` with the records of `ergimit.control.sac` for the box); the path it makes is executed on the
 simulated arm and scored from the measured end effector and contacts (`ergimit.arm.plan.execute_and_score`),
 from the starts of the posneg runs (`run_start`: run r of a batch starts where posneg's run r starts).
 """
@@ -20,8 +20,7 @@ import pandas as pd
 
 from ..arm.plan import ArmPlanner, execute_and_score, feature_space, run_start, select_demos
 from ..arm.tasks import TaskLayout
-from ..control import kernels
-from ..control.sac import _limits_and_barriers
+from ..control.sac import limits_and_walls
 from ..trajectories import Trajectory, atomic_write_text, format_rows
 from . import BASELINE_SOURCES, TRAINING_DEFINITION, USES_NEGATIVES
 from .learn import train_baseline
@@ -48,7 +47,7 @@ def velocity_tracking_run(policy, task: TaskLayout, start, duration: float, plan
     reaches the policy's velocity within the step, limited as the planner's commands are."""
     cfg = planner.sac
     plant = planner.plant
-    lim, _ = _limits_and_barriers(plant, feature_space(task, planner.K), cfg, task.bounds)
+    lim, _ = limits_and_walls(plant, feature_space(task, planner.K), cfg, task.bounds)
     n_steps = int(round(duration / cfg.dt))
     rows = n_steps * cfg.substeps
     X = np.zeros((rows + 1, plant.n_states))
@@ -58,8 +57,7 @@ def velocity_tracking_run(policy, task: TaskLayout, start, duration: float, plan
     for step in range(n_steps):
         row = step * cfg.substeps
         policy.act(X[row, :2], v)
-        hold_command(kernels.SYSTEM_IDS["double_integrator"], plant.params, (v - X[row, 2:]) / cfg.dt, lim, cfg.dt,
-                     cfg.substeps, X, U, row)
+        hold_command(plant, (v - X[row, 2:]) / cfg.dt, lim, cfg.dt, cfg.substeps, X, U, row)
     t = np.arange(rows + 1) * (cfg.dt / cfg.substeps)
     return Trajectory(t=t, states=X, u=np.vstack([U, np.full((1, 2), np.nan)]), state_names=plant.state_names,
                       input_names=("u_x", "u_y"))
