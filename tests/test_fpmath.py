@@ -130,3 +130,15 @@ def test_same_bits_for_the_host_and_the_generic_target_cold_and_warm(tmp_path):
         "generic, warm": _fingerprint({"NUMBA_CPU_NAME": "generic"}, generic),
     }
     assert len(set(prints.values())) == 1, prints
+
+
+def test_the_published_checksums_name_the_tables_of_both_runs():
+    """Both published files parse, and list the tables the runs write (the default one with the replicate)."""
+    from ergimit.study.checksums import published
+
+    for name in ("default", "small"):
+        sums = published(name)
+        for table in ("metrics.csv", "stats/comparisons.csv", "stats/noninferiority.csv", "stats/baselines.csv",
+                      "replicate/metrics.csv", "arm/metrics.csv", "selection/expert/selection.csv"):
+            assert table in sums, (name, table)
+    assert sum(rel.startswith("selection/S") for rel in published("default")) == 24
