@@ -94,8 +94,9 @@ def test_results_contract(results):
     assert replicate[replicate["source"].str.startswith("demo_")].reset_index(drop=True).equals(
         metrics[demos].reset_index(drop=True))
     assert set(replicate.loc[~replicate["source"].str.startswith("demo_"), "item"]) == {str(s) for s in REPLICATE}
-    runs = pd.read_csv(results / "stats" / "runs.csv")
-    assert len(runs) == (~demos).sum() and set(runs["seed"]) == set(SEEDS)
+    runs = pd.read_csv(results / "stats" / "runs.csv")   # one row a reconstruction (the baselines' runs are not)
+    reconstructions = ~demos & ~metrics["source"].isin(BASELINE_SOURCES)
+    assert len(runs) == reconstructions.sum() and set(runs["seed"]) == set(SEEDS)
     assert set(pd.read_csv(results / "stats" / "replicate" / "runs.csv")["seed"]) == set(REPLICATE)
 
 
