@@ -1,5 +1,5 @@
 """The pinned elementary functions and small linear algebra (ergimit.fpmath): accurate against 40-digit
-references, and the same bits whatever the compile target and the state of numba's cache."""
+references, and the same bits whatever the C library's variants, the compile target and the state of numba's cache."""
 
 from __future__ import annotations
 
@@ -101,31 +101,25 @@ print(hashlib.sha256(traj.states.tobytes() + c.tobytes() + b.Lambda_k.tobytes())
 _NO_FMA = {"GLIBC_TUNABLES": "glibc.cpu.hwcaps=-AVX2,-FMA", "NPY_DISABLE_CPU_FEATURES": "X86_V3"}
 
 
-def _host_cpu() -> str:
-    """LLVM's name of this machine's CPU (numba compiles for it when NUMBA_CPU_NAME names it)."""
-    import llvmlite.binding as llvm
-
-    return llvm.get_host_cpu_name()
-
-
-def _fingerprint(env_extra: dict, cache: Path) -> str:
+def _fingerprint(env_extra: dict, cache: Path | None) -> str:
     env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
-    env.update(env_extra, NUMBA_CACHE_DIR=str(cache), PYTHONPATH=str(ROOT))
+    env.update(env_extra, PYTHONPATH=str(ROOT))
+    if cache is not None:
+        env["NUMBA_CACHE_DIR"] = str(cache)
     out = subprocess.run([sys.executable, "-c", _RUN], cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-3000:]
     return out.stdout.strip().splitlines()[-1]
 
 
 @pytest.mark.slow
-def test_same_bits_for_the_host_and_the_generic_target_cold_and_warm(tmp_path):
-    """A reconstruction and a learned c_k: compiled for this CPU from an empty cache, and for the generic
-    x86-64 target from an empty cache (with glibc's and NumPy's non-FMA, non-AVX2 code) and again from the
-    cache it filled; all three byte-identical. (The SLURM step of CI runs the whole small study compiled
+def test_same_bits_without_fma_libm_or_avx2_loops_cold_and_warm(tmp_path):
+    """A reconstruction and a learned c_k: as the package runs by default, and compiled for the generic
+    x86-64 target from an empty cache with glibc's and NumPy's non-FMA, non-AVX2 code, and again from the
+    cache that filled; all three byte-identical. (The SLURM step of CI runs the whole small study compiled
     for this CPU from an empty cache against a run from the warm generic cache.)"""
-    host = tmp_path / "host"
     generic = tmp_path / "generic"
     prints = {
-        "host, cold": _fingerprint({"NUMBA_CPU_NAME": _host_cpu()}, host),
+        "the package's default (its own cache)": _fingerprint({}, None),
         "generic, cold, no FMA libm": _fingerprint({"NUMBA_CPU_NAME": "generic", **_NO_FMA}, generic),
         "generic, warm": _fingerprint({"NUMBA_CPU_NAME": "generic"}, generic),
     }
