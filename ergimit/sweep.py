@@ -15,12 +15,12 @@ import numpy as np
 import pandas as pd
 
 from .errors import InputError
+from .registry import COMPARED as GROUPS
 from .stats import OUTCOMES, subject_values
 from .study.results import read_metrics
 from .trajectories import atomic_write_text
 
 PARAMETERS = {"K": int, "horizon": float, "q": float, "negative_weight": float}
-GROUPS = ("demos", "posonly", "negonly", "posneg")
 LABELS = {"K": "basis order K", "horizon": "horizon T (s)", "q": "ergodic weight q",
           "negative_weight": "negative weight gamma"}
 

@@ -12,7 +12,7 @@ import pandas as pd
 import pytest
 
 from ergimit.evaluation import stays, success_intervals
-from ergimit.reports.html import banner, number, subject_page
+from ergimit.reports.html import banner, format_column, number, subject_page
 from ergimit.reports.summary import PAPER_CLAIMS, arm_failures
 from ergimit.study.select import Attempt, Selection
 from ergimit.trajectories import Trajectory
@@ -166,11 +166,12 @@ def test_a_subject_page_shows_its_shortfall(tmp_path):
     sel = Selection("S05", positives=[Attempt(3, a, 2.0 + a, 30.0) for a in (1, 2, 3)],
                     rules={"positive": "best_of_set_3"},
                     notes={"negative": "only 1 unsuccessful attempts in set 1 (3 needed): no negative demonstrations"})
-    metrics = [{"subject": "S05", "source": "demo_pos", "item": "s3a1", "success_time_s": 3.0, "ergodic_metric": 0.004},
-               {"subject": "S05", "source": "posonly", "item": "0", "success_time_s": 4.5, "ergodic_metric": 0.003}]
-    runs = {"posonly": {0: {"first_entry_s": 1.25, "longest_stay_s": 4.0, "time_inside_s": 4.5}}}
-    page = subject_page(sel, metrics, [png, png], run_stays=runs, neighbours=("S04", None))
-    assert page == subject_page(sel, metrics, [png, png], run_stays=runs, neighbours=("S04", None))
+    metrics = [{"subject": "S05", "source": "demo_pos", "item": "s3a1", "success_time_s": 3.0, "ergodic_metric": 0.004,
+                "first_entry_s": 0.5, "longest_stay_s": 2.0},
+               {"subject": "S05", "source": "posonly", "item": "0", "success_time_s": 4.5, "ergodic_metric": 0.003,
+                "first_entry_s": 1.25, "longest_stay_s": 4.0}]
+    page = subject_page(sel, metrics, [png, png], neighbours=("S04", None))
+    assert page == subject_page(sel, metrics, [png, png], neighbours=("S04", None))
     assert page.count('class="note"') == 2                          # negonly and posneg skipped
     assert "negonly skipped</b>: only 1 unsuccessful attempts in set 1" in page
     assert "<td>1.25</td><td>4</td><td>4.5</td>" in page
@@ -182,10 +183,14 @@ def test_metric_rows_read_as_the_metrics_frame(tmp_path):
     from ergimit.study.results import read_metric_rows, read_metrics, write_metrics
 
     path = tmp_path / "metrics.csv"
-    write_metrics(path, [("S01", "demo_pos", "s3a1", 2.5, 1 / 3), ("S01", "posonly", "0", 0.0, 0.1),
-                         ("S02", "posneg", "1", 7.0, 2e-5)])
+    write_metrics(path, [("S01", "demo_pos", "s3a1", 2.5, 1 / 3, 0.25, 2.0), ("S01", "posonly", "0", 0.0, 0.1,
+                                                                           float("nan"), 0.0),
+                         ("S02", "posneg", "1", 7.0, 2e-5, 1.5, 6.5)])
     rows, records = read_metric_rows(path), read_metrics(path).to_dict("records")
-    assert rows == records and rows[0]["ergodic_metric"] == 1 / 3
+    assert ",0.0,0.1,,0.0\n" in path.read_text()                  # never entered: an empty first entry
+    assert np.isnan(rows[1]["first_entry_s"]) and np.isnan(records[1]["first_entry_s"])
+    rows[1]["first_entry_s"] = records[1]["first_entry_s"] = None
+    assert rows == records and rows[0]["ergodic_metric"] == 1 / 3 and rows[2]["longest_stay_s"] == 6.5
     assert read_metric_rows(path, "S02") == [records[2]]
     path.write_text(path.read_text().replace("posneg", "posnge"))
     with pytest.raises(InputError, match=r"row 4, column 'source': 'posnge' is not one of"):
@@ -195,6 +200,9 @@ def test_metric_rows_read_as_the_metrics_frame(tmp_path):
 def test_numbers_in_tables():
     assert number(float("nan")) == "–" and number(None) == "–"
     assert number(0.000123) == "1.23e-04" and number(12.3456) == "12.3" and number(3) == "3"
+    # one notation a column: 0.00161 is not shown beside 5.32e-04
+    assert format_column([0.00161, 0.000532, 0.0, None, 2]) == ["1.61e-03", "5.32e-04", "0.00e+00", "–", "2"]
+    assert format_column([0.00161, 12.5, "n/a"]) == ["0.00161", "12.5", "n/a"]
 
 
 def test_the_likely_cause_is_argued_from_the_numbers():

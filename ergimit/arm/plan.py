@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .. import registry
 from ..control.sac import Reconstruction, SACConfig, reconstruct
 from ..definitions import FeatureSpace, TaskDefinition, learn
 from ..errors import InputError
@@ -37,7 +38,7 @@ from .execute import ExecutionResult, execute_plan
 from .scores import CleaningScore, ReachingScore, score
 from .tasks import TaskLayout
 
-DEFINITIONS = ("posonly", "negonly", "posneg")   # the paper's comparisons, pure ergodic control
+DEFINITIONS = registry.DEFINITION_NAMES   # the paper's comparisons, pure ergodic control
 SAFE = "posneg+safe"   # posneg run behind the barrier of its learned avoid set (ArmPlanner.safety = "learned")
 SAFETY_MODES = ("none", "learned")
 POSNEG_POSITIVES = {"reaching": 13, "cleaning": 3}  # positives in the paper's posneg definitions
@@ -80,7 +81,7 @@ def select_demos(task: TaskLayout, demos, definition: str, source: str = "demos"
     """The (positives, negatives) a definition is learned from (see the module docstring)."""
     positives = [d for d, label in demos if label == "positive"]
     negatives = [d for d, label in demos if label == "negative"]
-    needs = {"posonly": (True, False), "negonly": (False, True), "posneg": (True, True)}
+    needs = {n: ("positive" in d.roles, "negative" in d.roles) for n, d in registry.DEFINITIONS.items()}
     if definition not in needs:
         raise InputError(f"unknown definition {definition!r}; the definitions are {', '.join(DEFINITIONS)}.")
     for wanted, have, kind in zip(needs[definition], (positives, negatives), ("positive (pos_XX.csv)",

@@ -1,7 +1,8 @@
 """`python -m ergimit metrics --selection SEL.csv... --reconstructions DIR... [--baselines DIR...] --study STUDY --out metrics.csv`.
 
 Evaluates every selected demonstration, every reconstruction and every baseline run (success time in the study's success
-set, ergodic metric against the true task under the pipeline's basis) into the results contract's table.
+set, ergodic metric against the true task under the pipeline's basis, first entry into the success set and
+longest stay) into the results contract's table.
 """
 
 from __future__ import annotations
@@ -16,6 +17,8 @@ def add_arguments(p) -> None:
     p.add_argument("--study", required=True, metavar="STUDY", help="study folder whose protocol defines success")
     p.add_argument("--K", type=int, default=None, help="highest basis order per dimension of the metric")
     p.add_argument("--theta-dot-max", type=float, default=None, help="theta_dot half-width of the box (rad/s)")
+    p.add_argument("--gap", type=float, default=0.0,
+                   help="stays in the success set separated by less than this (s) count as one (longest stay)")
     p.add_argument("--out", required=True, metavar="metrics.csv")
 
 
@@ -35,7 +38,8 @@ def run(args) -> int:
     rows = []
     for sel in args.selection:
         subject = read_selection(sel).subject
-        rows += subject_metrics(sel, folders.pop(subject, None), space, success, baselines.pop(subject, None))
+        rows += subject_metrics(sel, folders.pop(subject, None), space, success, baselines.pop(subject, None),
+                             gap=args.gap)
     for option, left in (("--reconstructions", folders), ("--baselines", baselines)):
         if left:
             raise InputError(f"{option} {', '.join(left.values())}: no selection.csv given for "

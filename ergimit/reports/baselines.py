@@ -19,10 +19,6 @@ if TYPE_CHECKING:   # the report pages import this module for its caption, witho
 
 NAMES = {"bc": "behaviour cloning (bc)", "bc-knn": "k-nearest neighbours (bc-knn)",
          "bc-neg": "behaviour cloning with the negatives' hinge (bc-neg)", "posneg": "posneg", "posonly": "posonly"}
-FIGURE_CAPTION = ("The standard learners beside the task definitions, subject by subject",
-                  "Every method of every subject side by side: the mean over its positive demos, the posonly, "
-                  "negonly and posneg reconstructions, and the baselines bc, bc-knn (trained on posonly's demos) "
-                  "and bc-neg (posneg's), run from the same hanging starts; marker: mean over seeds, dots: each seed.")
 OUTCOME_WORDS = {"success_time_s": "success time", "ergodic_metric": "ergodic metric"}
 
 

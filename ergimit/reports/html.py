@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import base64
 import html
-import importlib
 import os
 import re
 from pathlib import Path
@@ -16,8 +15,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .. import registry
 from ..study.select import EXPERT, Selection
-from .baselines import FIGURE_CAPTION
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -42,23 +41,47 @@ nav { margin: 0.4em 0; } nav a { margin-right: 1.2em; }
 .muted { color: #777; } code { font-size: 0.92em; }
 """
 
-OUTCOMES = {"success_time_s": "success time (s)", "ergodic_metric": "ergodic metric"}
-DEFINITION_ORDER = ("posonly", "negonly", "posneg", "expert")
-GROUPS = ("demos", "posonly", "negonly", "posneg", "expert")
+OUTCOMES = {name: o.label for name, o in registry.OUTCOMES.items()}
+DEFINITION_ORDER = registry.ALL_DEFINITIONS
+GROUPS = registry.SHOWN
 
 
 def esc(value) -> str:
     return html.escape(str(value))
 
 
-def number(value, digits: int = 3) -> str:
-    """A float for a table cell: 3 significant digits, '–' for a missing value."""
-    if value is None or (isinstance(value, (float, np.floating)) and not np.isfinite(value)):
+def _missing(value) -> bool:
+    return value is None or (isinstance(value, (float, np.floating)) and not np.isfinite(value))
+
+
+def number(value, digits: int = 3, scientific: bool | None = None) -> str:
+    """A number for a table cell: 3 significant digits, '–' for a missing value; in scientific notation if
+    `scientific`, or (None) if its size asks for it (below 1e-3 or from 1e3 on). A column of numbers takes
+    one notation for all its cells (`format_column`)."""
+    if _missing(value):
         return "–"
     if isinstance(value, (int, np.integer)):
         return str(value)
     v = float(value)
-    return f"{v:.{digits}g}" if abs(v) >= 1e-3 or v == 0 else f"{v:.2e}"
+    if scientific is None:
+        scientific = v != 0 and not 1e-3 <= abs(v) < 1e3
+    return f"{v:.{digits - 1}e}" if scientific else f"{v:.{digits}g}"
+
+
+def format_column(values) -> list[str]:
+    """The cells of one column: text escaped, numbers in one notation (scientific for the whole column if any
+    of its non-zero floats is below 1e-3 or from 1e3 on, so that 0.00161 never stands beside 5.32e-04)."""
+    floats = [abs(float(v)) for v in values if isinstance(v, (float, np.floating)) and not _missing(v) and v != 0]
+    scientific = any(not 1e-3 <= v < 1e3 for v in floats)
+    return [esc(v) if isinstance(v, str) else number(v, scientific=scientific) for v in values]
+
+
+def format_rows(rows: list[list]) -> list[list[str]]:
+    """Rows of raw cells (text, numbers, None) formatted column by column (`format_column`)."""
+    if not rows:
+        return []
+    columns = [format_column([r[i] for r in rows]) for i in range(len(rows[0]))]
+    return [list(r) for r in zip(*columns)]
 
 
 def image(path: str | Path, alt: str) -> str:
@@ -142,10 +165,11 @@ def notes_html(selection: Selection) -> str:
     return "\n".join(out)
 
 
-def _stay_cells(stays: dict | None) -> list[str]:
-    if stays is None:
-        return ["–", "–", "–"]
-    return [number(stays["first_entry_s"]), number(stays["longest_stay_s"]), number(stays["time_inside_s"])]
+def _stay_cells(row: dict | None) -> list:
+    """First entry, longest stay and time inside (the success time) of a metrics.csv row."""
+    if row is None:
+        return [None, None, None]
+    return [row.get("first_entry_s"), row.get("longest_stay_s"), row["success_time_s"]]
 
 
 def _means(rows: list[dict]) -> dict:
@@ -158,15 +182,13 @@ def _means(rows: list[dict]) -> dict:
     return out
 
 
-def subject_page(selection: Selection, metrics: list[dict], figures: list[str | Path],
-                 demo_stays: dict | None = None, run_stays: dict | None = None, neighbours=(None, None),
+def subject_page(selection: Selection, metrics: list[dict], figures: list[str | Path], neighbours=(None, None),
                  gap: float = 0.2, header: str = "") -> str:
     """One subject's page: notes, demonstrations, definitions and reconstructions with their numbers.
 
-    metrics: rows of metrics.csv (`read_metric_rows`); demo_stays: {item: stays()} of the demos; run_stays:
-    {definition: {seed: stays()}}; neighbours: the previous and next subjects' names (or None); header: the
-    study's banner."""
-    demo_stays, run_stays = demo_stays or {}, run_stays or {}
+    metrics: rows of metrics.csv (`read_metric_rows`), whose stays (first entry, longest stay with gaps
+    shorter than `gap` merged) the tables show; neighbours: the previous and next subjects' names (or None);
+    header: the study's banner."""
     s = selection.subject
     m = [r for r in metrics if r["subject"] == s]
     stay_header = ["first entry (s)", f"longest stay (s, gaps < {gap:g} s merged)", "time inside (s)"]
@@ -174,8 +196,8 @@ def subject_page(selection: Selection, metrics: list[dict], figures: list[str | 
     for role, source in (("positive", "demo_pos"), ("negative", "demo_neg")):
         for a in selection.demos(role):
             r = [x for x in m if x["source"] == source and x["item"] == a.item]
-            demo_rows.append([esc(role), esc(a.item), str(a.set), str(a.attempt), *_stay_cells(demo_stays.get(a.item)),
-                              number(r[0]["ergodic_metric"]) if r else "–"])
+            demo_rows.append([role, a.item, int(a.set), int(a.attempt), *_stay_cells(r[0] if r else None),
+                              r[0]["ergodic_metric"] if r else None])
     demos_mean = _means([x for x in m if x["source"] == "demo_pos"])
     seed_rows, rec_rows = [], []
     for name in DEFINITION_ORDER:
@@ -183,14 +205,11 @@ def subject_page(selection: Selection, metrics: list[dict], figures: list[str | 
         if not r:
             continue
         for x in r:
-            item = x["item"]
-            seed = int(item) if str(item).isdigit() else item
-            seed_rows.append([esc(name), esc(item), *_stay_cells(run_stays.get(name, {}).get(seed)),
-                              number(x["ergodic_metric"])])
+            seed_rows.append([name, str(x["item"]), *_stay_cells(x), x["ergodic_metric"]])
         mean = _means(r)
-        rec_rows.append([esc(name), str(len(r)), number(mean["success_time_s"]), number(mean["ergodic_metric"]),
-                         number(mean["success_time_s"] - demos_mean["success_time_s"]),
-                         number(mean["ergodic_metric"] - demos_mean["ergodic_metric"])])
+        rec_rows.append([name, len(r), mean["success_time_s"], mean["ergodic_metric"],
+                         mean["success_time_s"] - demos_mean["success_time_s"],
+                         mean["ergodic_metric"] - demos_mean["ergodic_metric"]])
     prev, nxt = neighbours
     nav = ['<a href="index.html">&uarr; all subjects</a>',
            f'<a href="{esc(prev)}.html" rel="prev">&larr; {esc(prev)}</a>' if prev else "",
@@ -202,69 +221,52 @@ def subject_page(selection: Selection, metrics: list[dict], figures: list[str | 
                                                           selection.rules.items()) + "), each scored against the "
                     "true task (the upright): when it first entered the success set, its longest stay there, its "
                     "time inside (the success time) and its ergodic metric (lower is better).</p>")
-        body.append(table(["role", "attempt", "set", "no.", *stay_header, "ergodic metric"], demo_rows,
+        body.append(table(["role", "attempt", "set", "no.", *stay_header, "ergodic metric"], format_rows(demo_rows),
                           text_columns=2))
     else:
         body.append('<p class="muted">No demonstrations were selected.</p>')
-    body.append(figure(figures[0], f"{s}: selected demonstrations",
-                       "The selected demonstrations: positive (blue) and negative (red) in the (θ, θ̇) plane (left), "
-                       "and each one's θ(t) and θ̇(t) with its time in the success set shaded green."))
+    body.append(registry_figure(figures[0], registry.FIGURES["subject_demos"], s))
     body.append("<h2>Task definitions and reconstructions</h2>")
     if seed_rows:
         body.append("<p>Each definition is reconstructed by ergodic SAC from the hanging start once a seed.</p>")
-        body.append(table(["definition", "seed", *stay_header, "ergodic metric"], seed_rows, text_columns=2))
+        body.append(table(["definition", "seed", *stay_header, "ergodic metric"], format_rows(seed_rows),
+                          text_columns=2))
         body.append("<p>Means over seeds, against the mean of the subject's positive demos (reconstruction minus "
                     "demos; success time higher is better, ergodic metric lower is better).</p>")
         body.append(table(["definition", "seeds", "mean success time (s)", "mean ergodic metric",
-                           "success time vs demos (s)", "ergodic metric vs demos"], rec_rows, text_columns=1))
+                           "success time vs demos (s)", "ergodic metric vs demos"], format_rows(rec_rows),
+                          text_columns=1))
     else:
         body.append('<p class="muted">No task definition could be learned, so nothing was reconstructed.</p>')
-    body.append(figure(figures[1], f"{s}: task definitions and reconstructions",
-                       "Each definition's density Σ φ<sub>k</sub> F<sub>k</sub> over (θ, θ̇) (colour bar in s/rad², "
-                       "centred at zero: a posneg definition is negative where the negatives went) with the first "
-                       "seed's reconstruction as dots (top), and that reconstruction's θ(t) and θ̇(t) with the success "
-                       "intervals shaded green."))
+    body.append(registry_figure(figures[1], registry.FIGURES["subject_definitions"], s))
     return page(f"{s}: ergimit study", "\n".join(b for b in body if b))
 
 
-def stats_docs() -> dict:
-    """{table name: (title, caption, {column: description})} from ergimit.stats_docs where it exists."""
-    try:
-        module = importlib.import_module("ergimit.stats_docs")
-    except ImportError:
-        return {}
-    return module.table_docs()
+def registry_figure(path: str | Path, entry: registry.Figure, subject: str | None = None) -> str:
+    """A figure of the registry with its caption (for a per-subject figure, the subject's)."""
+    alt = f"{subject}: {entry.title}" if subject else entry.title
+    return figure(path, alt, esc(entry.caption_for(subject)))
 
 
 MAX_INLINE_ROWS = 60   # longer tables (e.g. every attempt) are linked, not inlined
 COLUMNS_PER_TABLE = 7  # a wider table is shown in groups of this many columns beside its keys
 
-STATS_TITLES = {"comparisons": ("The paired comparisons",
-                                "Each comparison a vs b over the subjects that have both: paired t test with Cohen's "
-                                "d_z and BF10, Shapiro-Wilk of the differences, Wilcoxon signed-rank test with its "
-                                "rank-biserial r, the lead test's p Holm-adjusted over the paper's six tests."),
-                "subjects": ("Per-subject values",
-                             "Each subject's mean over its positive demos and over the seeds of each definition's "
-                             "reconstructions, for both outcomes.")}
-
-
-def csv_table(path: str | Path, docs: dict, out_dir: str | Path | None = None) -> str:
-    """A CSV of results/stats/ as HTML tables with its title, caption and column descriptions: a wide table in
-    groups of columns (keys repeated), a very long one linked, so that each fits a laptop screen."""
+def csv_table(path: str | Path, out_dir: str | Path | None = None) -> str:
+    """A CSV of results/stats/ as HTML tables with its title, caption and column descriptions (from the
+    registry): a wide table in groups of columns (keys repeated), a very long one linked, so that each fits a
+    laptop screen; every column in one number format."""
     import pandas as pd
 
     path = Path(path)
     frame = pd.read_csv(path, keep_default_na=False, na_values=[""])
-    title, caption, columns = docs.get(path.stem) or (STATS_TITLES.get(path.stem, (path.stem, ""))[0],
-                                                      STATS_TITLES.get(path.stem, ("", ""))[1], {})
+    entry = registry.TABLES.get(path.stem)
+    title, caption, columns = (entry.title, entry.caption, dict(entry.columns)) if entry else (path.stem, "", {})
     replicate = path.parent.name == "replicate"   # stats/replicate/: the same table of the replicate
     if replicate:
         title = f"Replicate (other perturbed starts): {title[0].lower()}{title[1:]}"
         caption = "The same table computed on the replicate: the same definitions reconstructed from other starts."
         columns = {}   # described with the study's table
 
-    def cell(v):
-        return esc(v) if isinstance(v, str) else number(v)
     name = f"replicate/{path.name}" if replicate else path.name
     out = [f'<h3 id="stats-{"replicate-" if replicate else ""}{esc(path.stem)}">{esc(title)} '
            f'<span class="muted">({esc(name)})</span></h3>']
@@ -278,9 +280,12 @@ def csv_table(path: str | Path, docs: dict, out_dir: str | Path | None = None) -
         # a wide table is split into column groups, each repeating the key columns, so each fits a laptop screen
         keys = [c for c in frame.columns[:2] if not pd.api.types.is_numeric_dtype(frame[c])] or [frame.columns[0]]
         rest = [c for c in frame.columns if c not in keys]
+        cells = {c: format_column([None if v is None or (isinstance(v, float) and np.isnan(v)) else
+                                   (int(v) if isinstance(v, (int, np.integer)) else v) for v in frame[c].tolist()])
+                 for c in frame.columns}
         for i in range(0, len(rest), COLUMNS_PER_TABLE):
             part = keys + rest[i:i + COLUMNS_PER_TABLE]
-            rows = [[cell(v) for v in r] for r in frame[part].itertuples(index=False)]
+            rows = [[cells[c][j] for c in part] for j in range(frame.shape[0])]
             out.append(table([esc(c) for c in part], rows, text_columns=len(keys),
                              css="wide" if len(part) > 6 else ""))
     if columns:
@@ -291,8 +296,9 @@ def csv_table(path: str | Path, docs: dict, out_dir: str | Path | None = None) -
 
 def calibration_html(calibration: dict, folder: Path) -> str:
     """The calibration of the simulated participants: the targets fixed in advance, and its figures."""
-    rows = [[esc(t["text"]), esc(t["bound"]), number(t["value"]), "yes" if t["met"] else "<b>no</b>", esc(t["source"])]
-            for t in calibration["targets"]]
+    values = format_column([t["value"] for t in calibration["targets"]])
+    rows = [[esc(t["text"]), esc(t["bound"]), v, "yes" if t["met"] else "<b>no</b>", esc(t["source"])]
+            for t, v in zip(calibration["targets"], values)]
     met = sum(bool(t["met"]) for t in calibration["targets"])
     stats = calibration.get("stats", {})
     out = ['<h2 id="calibration">Calibration of the simulated participants</h2>',
@@ -300,52 +306,30 @@ def calibration_html(calibration: dict, folder: Path) -> str:
            f"({esc(stats.get('real_trials', '?'))} trials, measured over their first 10 s) and from the paper's "
            f"protocol before the model was tuned. <b>{met} of {len(rows)} targets met.</b></p>",
            table(["target", "bound", "value", "met", "source of the bound"], rows, text_columns=5)]
-    captions = {"population": "Success by set over the simulated participants.",
-                "learning": "Learning across the attempts of the three sets.",
-                "skilled": "The skilled end of the simulated population against the real operator's trials."}
-    for key, name in calibration.get("figures", {}).items():
-        if (folder / name).exists():
-            out.append(figure(folder / name, f"calibration: {key}", esc(captions.get(key, key))))
+    names = set(calibration.get("figures", {}).values())
+    for entry in registry.figures_of("calibration"):
+        png = folder / f"{Path(entry.file).name}.png"
+        if png.name in names and png.exists():
+            out.append(f'<h3 id="{esc(entry.key)}">{esc(entry.title)}</h3>' + registry_figure(png, entry))
     return "\n".join(out)
-
-
-FIG_CAPTIONS = {
-    "fig4": ("Fig. 4: reconstructions vs demonstrations over all subjects",
-             "Each subject's mean over its positive demos and over seeds of its posonly and posneg reconstructions "
-             "(grey lines join a subject; black diamonds: means with 95 % CIs). Green lines: dotted, the mean of the "
-             "expert's demos; dashed, the reconstruction of the expert's task definition (two different numbers). "
-             "Brackets: the lead test (paired t, or Wilcoxon where the differences are not normal), its p "
-             "Holm-adjusted over the paper's six tests, and d_z."),
-    "fig2": ("Fig. 2: the expert's task definition",
-             "The definition learned from the three expert demos as a density over (θ, θ̇), its reconstruction from "
-             "the hanging start as dots, and the reconstruction's θ, θ̇ and cart position over time with the "
-             "success intervals shaded."),
-    "fig3": ("Fig. 3: one subject's task definitions",
-             "posonly, negonly and posneg definitions of one subject with their reconstructions (first seed)."),
-    "fig5": ("Fig. 5: robot arm, reaching around an obstacle",
-             "posonly and posneg task definitions over the workspace with the arm's measured end-effector path of "
-             "one run; obstacle hatched, target in blue, contacts as crosses."),
-    "fig6": ("Fig. 6: robot arm, cleaning around an object",
-             "A positive and a negative demonstration; the posneg definition with one run's measured path over the "
-             "coverage grid; the scores of every run per definition."),
-    "baselines": FIGURE_CAPTION,   # the standard learners beside the definitions (ergimit/reports/baselines.py)
-}
 
 
 def index_page(title: str, selections: list[Selection], values: pd.DataFrame, figures: dict[str, str | Path],
                summary: str, stats_tables: list[str | Path], header: str, example: dict | None = None,
                calibration: tuple[dict, Path] | None = None, out_dir: str | Path | None = None) -> str:
     """The study's front page: banner, summary, every figure, the statistics tables, the calibration, the
-    subjects with links. figures: {"fig2".."fig6": PNG} (those present)."""
+    subjects with links. figures: {figure file's stem (fig4, fig2, ...): PNG} of the registry's figures of the
+    section "figures" (those present), shown in the registry's order with its captions."""
     subjects = [sel.subject for sel in selections if sel.subject != EXPERT]
     by = {o: values[values["outcome"] == o].set_index("subject") for o in OUTCOMES}
     header_cells = ["subject"] + [f"{g}<br>success (s)" for g in GROUPS] + [f"{g}<br>metric" for g in GROUPS] + ["notes"]
     rows = []
     for sel in selections:
         s = sel.subject
-        cells = [number(by[o].loc[s, g]) if s in by[o].index and g in by[o] else "–" for o in OUTCOMES for g in GROUPS]
+        cells = [float(by[o].loc[s, g]) if s in by[o].index and g in by[o] else None for o in OUTCOMES for g in GROUPS]
         skipped = [f"{n} skipped: {r}" for n, r in sel.definitions().items() if r]
-        rows.append([f'<a href="{esc(s)}.html">{esc(s)}</a>'] + cells + [esc("; ".join(skipped))])
+        rows.append([s] + cells + ["; ".join(skipped)])
+    rows = [[f'<a href="{c[0]}.html">{c[0]}</a>'] + c[1:] for c in format_rows(rows)]
     header_cells, rows = drop_empty_columns(header_cells, rows)
     excluded = [sel.subject for sel in selections if sel.subject != EXPERT and any(sel.definitions().values())]
     sections = [("summary", "Summary"), ("figures", "Figures"), ("statistics", "Statistics tables")]
@@ -361,15 +345,16 @@ def index_page(title: str, selections: list[Selection], values: pd.DataFrame, fi
                     f"left out of the comparisons that need them: {esc(', '.join(excluded))} (see their pages).</div>")
     body += ['<h2 id="summary">Summary: our numbers beside the paper\'s</h2>', markdown_html(summary, shift=2),
              '<h2 id="figures">Figures</h2>']
-    for key in ("fig4", "fig2", "fig3", "baselines", "fig5", "fig6"):
-        if key in figures:
-            head, caption = FIG_CAPTIONS[key]
-            if key == "fig3" and example:
-                caption += f" Subject chosen by a rule fixed in advance: {example['why']}."
-            body += [f'<h3 id="{key}">{esc(head)}</h3>', figure(figures[key], head, esc(caption))]
-    docs = stats_docs()
+    for entry in registry.figures_of("figures"):
+        stem = Path(entry.file).name
+        if stem in figures:
+            caption = entry.caption
+            if entry.key == "fig3" and example:
+                caption += f" Here: {example['why']}."
+            body += [f'<h3 id="{esc(entry.key)}">{esc(entry.title)}</h3>', figure(figures[stem], entry.title,
+                                                                                 esc(caption))]
     body.append('<h2 id="statistics">Statistics tables</h2>')
-    body += [csv_table(p, docs, out_dir) for p in stats_tables]
+    body += [csv_table(p, out_dir) for p in stats_tables]
     if calibration:
         body.append(calibration_html(*calibration))
     body += ['<h2 id="subjects">Subjects</h2><p>Mean success time and ergodic metric of each group; follow a '

@@ -114,12 +114,11 @@ def _fmt(v, digits=3) -> str:
 
 
 def detectable_dz(n: int) -> float:
-    """The smallest d_z a two-sided paired t test over n subjects detects with POWER at ALPHA."""
-    from statsmodels.stats.power import TTestPower
+    """The smallest d_z a two-sided paired t test over n subjects detects with POWER at ALPHA
+    (`stats.power.min_effect`, the power table's own)."""
+    from ..stats.power import min_effect
 
-    if n < 3:
-        return float("nan")
-    return float(TTestPower().solve_power(nobs=n, alpha=ALPHA, power=POWER, alternative="two-sided"))
+    return min_effect(n, ALPHA, POWER)
 
 
 def causes(claim: Claim, row, values: pd.DataFrame, subjects: list[str]) -> list[str]:

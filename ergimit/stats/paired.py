@@ -26,10 +26,11 @@ from statsmodels.stats.multitest import multipletests
 
 from .bayes import jzs_bf10
 
+from .. import registry
+
 # outcome -> +1 if higher is better, -1 if lower is better
-OUTCOMES = {"success_time_s": +1, "ergodic_metric": -1}
-GROUPS = {"demos": "demo_pos", "demo_neg": "demo_neg", "posonly": "posonly", "negonly": "negonly",
-          "posneg": "posneg", "expert": "expert"}   # per-subject value -> metrics.csv source
+OUTCOMES = {name: o.sign for name, o in registry.OUTCOMES.items()}
+GROUPS = dict(registry.GROUPS)   # per-subject value -> metrics.csv source
 COMPARISONS = (("posonly_vs_demos", "posonly", "demos"), ("posneg_vs_demos", "posneg", "demos"),
                ("posneg_vs_posonly", "posneg", "posonly"), ("negonly_vs_demos", "negonly", "demos"))
 # the paper's six t tests (§V.A-B): the Holm family; negonly vs demos is descriptive

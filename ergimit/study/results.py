@@ -1,10 +1,13 @@
 """The pipeline's results contract: reconstruction file names and the metrics table.
 
 - `reconstructions/<subject>/<definition>_<seed>.csv`: trajectory CSVs (t,theta,theta_dot,x,x_dot,u);
-- `metrics.csv`: one row per evaluated trajectory, METRICS_COLUMNS; `source` is one of SOURCES, `item`
-  names the attempt of a demonstration (s<set>a<attempt>) or the seed of a reconstruction.
+- `metrics.csv`: one row per evaluated trajectory, METRICS_COLUMNS (`ergimit.registry.METRICS` says what each
+  holds); `source` is one of SOURCES, `item` names the attempt of a demonstration (s<set>a<attempt>) or the
+  seed of a reconstruction.
 Both outcomes come from `ergimit.evaluation`: success time in the study's success set, and the ergodic
-metric against the true task definition (a delta at the upright) under the pipeline's one basis.
+metric against the true task definition (a delta at the upright) under the pipeline's one basis; beside
+them, the stays in the success set (first entry, longest stay with short gaps merged), which the reports
+show and do not recompute.
 """
 
 from __future__ import annotations
@@ -18,19 +21,21 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .. import registry
 from ..baselines import BASELINE_SOURCES
 from ..definitions import FeatureSpace, TaskDefinition, upright
 from ..errors import InputError
-from ..evaluation import ergodic_metric_of, success_time
+from ..evaluation import ergodic_metric_of, stays
 from ..trajectories import Trajectory, atomic_write_text, read_trajectory
 from .select import demo_paths, read_selection
 
 if TYPE_CHECKING:
     import pandas as pd
 
-METRICS_COLUMNS = ("subject", "source", "item", "success_time_s", "ergodic_metric")
-DEMO_SOURCES = {"positive": "demo_pos", "negative": "demo_neg"}
-DEFINITION_SOURCES = ("posonly", "negonly", "posneg", "expert")
+METRICS_COLUMNS = tuple(registry.METRICS)
+NUMBER_COLUMNS = METRICS_COLUMNS[3:]          # outcomes, then the stays (empty: never entered)
+DEMO_SOURCES = registry.DEMO_SOURCES
+DEFINITION_SOURCES = registry.ALL_DEFINITIONS
 SOURCES = tuple(DEMO_SOURCES.values()) + DEFINITION_SOURCES + BASELINE_SOURCES   # baselines: ergimit/baselines
 _RECONSTRUCTION = re.compile(r"^(?P<definition>[a-z]+)_(?P<seed>\d+)\.csv$")
 
@@ -50,15 +55,19 @@ def reconstruction_files(folder: str | Path) -> list[tuple[str, int, Path]]:
 
 
 def subject_metrics(selection_csv: str | Path, reconstruction_dir: str | Path | None, space: FeatureSpace,
-                    success: tuple[float, float], baseline_dir: str | Path | None = None) -> list[tuple]:
+                    success: tuple[float, float], baseline_dir: str | Path | None = None,
+                    gap: float = 0.0) -> list[tuple]:
     """Metric rows of one subject: its demonstrations (positive, then negative), its reconstructions, then
-    its baselines' runs (results/baselines/<subject>/runs, ergimit.baselines.study)."""
+    its baselines' runs (results/baselines/<subject>/runs, ergimit.baselines.study). `gap`: stays separated
+    by less than this (s) count as one longest stay."""
     truth = upright(space)
     subject = read_selection(selection_csv).subject
 
     def row(source, item, path):
         traj = read_trajectory(path)
-        return (subject, source, item, success_time(traj, *success), ergodic_metric_of(traj, truth))
+        s = stays(traj, *success, gap=gap)
+        return (subject, source, item, s["time_inside_s"], ergodic_metric_of(traj, truth), s["first_entry_s"],
+                s["longest_stay_s"])
 
     rows = [row(source, Path(p).stem, p) for role, source in DEMO_SOURCES.items()
             for p in demo_paths(selection_csv, role)]
@@ -72,12 +81,19 @@ def subject_metrics(selection_csv: str | Path, reconstruction_dir: str | Path | 
 
 
 def write_metrics(path: str | Path, rows: list[tuple]) -> None:
-    """metrics.csv with floats written as repr (same numbers, same bytes)."""
+    """metrics.csv with floats written as repr (same numbers, same bytes), a missing number as an empty cell.
+    A row is (subject, source, item, success time, ergodic metric[, first entry, longest stay]): without its
+    stays, they are left empty."""
+    def cell(v):
+        v = float(v)
+        return repr(v) if np.isfinite(v) else ""
+
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
     w.writerow(METRICS_COLUMNS)
-    for subject, source, item, st, em in rows:
-        w.writerow([subject, source, item, repr(float(st)), repr(float(em))])
+    for subject, source, item, *numbers in rows:
+        numbers = list(numbers) + [np.nan] * (len(NUMBER_COLUMNS) - len(numbers))
+        w.writerow([subject, source, item, *map(cell, numbers)])
     atomic_write_text(path, buf.getvalue())
 
 
@@ -97,8 +113,8 @@ def read_metrics(path: str | Path) -> pd.DataFrame:
         i = int(np.flatnonzero(bad.to_numpy())[0])
         raise InputError(f"{path}: row {i + 2}, column 'source': {frame['source'].iloc[i]!r} is not one of "
                          f"{', '.join(SOURCES)}.")
-    for c in ("success_time_s", "ergodic_metric"):
-        frame[c] = pd.to_numeric(frame[c], errors="raise").astype(float)
+    for c in NUMBER_COLUMNS:
+        frame[c] = pd.to_numeric(frame[c].replace("", np.nan), errors="raise").astype(float)
     return frame
 
 
@@ -123,7 +139,7 @@ def read_metric_rows(path: str | Path, subject: str | None = None) -> list[dict]
         if row["source"] not in SOURCES:
             raise InputError(f"{path}: row {line}, column 'source': {row['source']!r} is not one of "
                              f"{', '.join(SOURCES)}.")
-        for c in ("success_time_s", "ergodic_metric"):
+        for c in NUMBER_COLUMNS:
             try:
                 row[c] = float(row[c]) if row[c].strip() else float("nan")
             except ValueError:

@@ -29,18 +29,18 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InputError
+from ..registry import EXPERT, definition_roles  # EXPERT: the expert study's one subject
 from ..evaluation import SUCCESS_THETA, SUCCESS_THETA_DOT, inside_success, success_time
 from ..trajectories import atomic_write_text, write_trajectory
 
 if TYPE_CHECKING:   # reading a study needs pandas and the plant (numba); reading a selection does not
     from .format import Study, StudyFile
 
-EXPERT = "expert"  # the expert study's one subject; its definition is learned from its positives alone
 SELECTION_COLUMNS = ("subject", "role", "rank", "set", "attempt", "item", "success_time_s", "duration_s",
                      "rule", "demo", "note")
 # task definition -> the roles of demonstrations it is learned from (the paper's three, and the expert's)
-SUBJECT_DEFINITIONS = {"posonly": ("positive",), "negonly": ("negative",), "posneg": ("positive", "negative")}
-EXPERT_DEFINITIONS = {"expert": ("positive",)}
+SUBJECT_DEFINITIONS = definition_roles("S")
+EXPERT_DEFINITIONS = definition_roles(EXPERT)
 
 
 @dataclass(frozen=True)

@@ -8,9 +8,30 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
+from ergimit import registry
 from ergimit.errors import InputError
 from ergimit.study.format import read_table, subject_ids
-from ergimit.study.select import EXPERT, EXPERT_DEFINITIONS, SUBJECT_DEFINITIONS, demo_paths, read_selection
+from ergimit.study.select import EXPERT, demo_paths, read_selection
+
+# the study's vocabulary (ergimit/registry.py): definition names, captions and figure files
+SUBJECT_DEFINITION_NAMES = list(registry.DEFINITION_NAMES)
+DEFINITION_PATTERN = "|".join(registry.ALL_DEFINITIONS)
+
+
+def caption(key):
+    """The report caption of a figure, a table (table_<name>) or a page, generated from the registry
+    (python -m ergimit.registry --write-report-captions); relative to workflow/rules/."""
+    return f"../report/{key}.rst"
+
+
+def figure_file(key, suffix=".png"):
+    """A figure's file under the results folder, as the registry names it."""
+    return f"{R}/{registry.FIGURES[key].file}{suffix}"
+
+
+def index_figures(parts):
+    """The figures the report's index shows (of the study's parts), in the registry's order."""
+    return [figure_file(f.key) for f in registry.figures_of("figures", parts)]
 
 
 def check_config():
@@ -138,7 +159,7 @@ def baseline_dirs(subject):
 
 def learn_arguments(wildcards, input):
     """The demos of one definition as `learn` arguments: positives, --negative N each, --uniform (negonly)."""
-    plan = EXPERT_DEFINITIONS if wildcards.subject == EXPERT else SUBJECT_DEFINITIONS
+    plan = registry.definition_roles(wildcards.subject)
     if wildcards.definition not in plan:
         raise WorkflowError(f"no task definition {wildcards.definition!r} for subject {wildcards.subject!r}; "
                             f"it has {', '.join(plan)}.")

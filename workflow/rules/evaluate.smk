@@ -12,13 +12,14 @@ rule evaluate:
         f"{R}/metrics.csv",
     params:
         features=FEATURES,
+        gap=GAP,
     log:
         f"{LOGS}/evaluate.log",
     conda:
         ENV
     shell:
         "python -m ergimit metrics --selection {input.tables} --reconstructions {input.reconstructions}"
-        " --baselines {input.baselines} --study {input.study} {params.features} --out {output} > {log} 2>&1"
+        " --baselines {input.baselines} --study {input.study} {params.features} --gap {params.gap} --out {output} > {log} 2>&1"
 
 
 use rule evaluate as evaluate_replicate with:

@@ -15,14 +15,14 @@ rule learn_subject:
     input:
         # selection.csv if it allows every subject definition, else a file no rule makes (falls back to learn)
         table=lambda wildcards: selection_table(wildcards.subject) + (
-            "" if definitions(wildcards.subject) == list(SUBJECT_DEFINITIONS) else ".short-of-demos"),
+            "" if definitions(wildcards.subject) == SUBJECT_DEFINITION_NAMES else ".short-of-demos"),
         demos=f"{R}/selection/{{subject}}/demos",
     output:
-        [f"{R}/definitions/{{subject}}/{d}.json" for d in SUBJECT_DEFINITIONS],
+        [f"{R}/definitions/{{subject}}/{d}.json" for d in SUBJECT_DEFINITION_NAMES],
     params:
         results=results_folder,
         table=lambda wildcards, input: from_results(input.table),
-        definitions=" ".join(SUBJECT_DEFINITIONS),
+        definitions=" ".join(SUBJECT_DEFINITION_NAMES),
         out=lambda wildcards, output: from_results(os.path.dirname(output[0])),
         weight=config["learning"]["negative_weight"],
         features=FEATURES,
@@ -45,7 +45,7 @@ rule learn:
     output:
         f"{R}/definitions/{{subject}}/{{definition}}.json",
     wildcard_constraints:
-        definition="posonly|negonly|posneg|expert",
+        definition=DEFINITION_PATTERN,
     params:
         results=results_folder,
         demos=learn_arguments_from_results,

@@ -7,7 +7,6 @@ rule report:
         metrics=f"{R}/metrics.csv",
         demos=f"{R}/figures/subjects/{{subject}}_demos.png",
         definitions=f"{R}/figures/subjects/{{subject}}_definitions.png",
-        reconstructions=lambda wildcards: reconstruction_dirs(wildcards.subject),
         study=study_dir,
         main_study=STUDY["study"],
         calibration=CALIBRATION,
@@ -24,7 +23,7 @@ rule report:
         ENV
     shell:
         "python -m ergimit report --selection {input.table} --metrics {input.metrics}"
-        " --figures {input.demos} {input.definitions} --reconstructions {input.reconstructions}"
+        " --figures {input.demos} {input.definitions}"
         " --study {input.study} --main-study {input.main_study} --subjects {params.subjects} --gap {params.gap}"
         " {params.calibration} --expert {params.expert} --out {output} > {log} 2>&1"
 
