@@ -45,8 +45,7 @@ rule cartpole_all:
         f"{R}/stats/baselines.csv",
         f"{R}/figures/baselines.png",
         f"{R}/summary.md",
-        f"{R}/report/index.html",
-        SUBJECT_PAGES,
+        f"{R}/report",
         [f"{R}/calibration"] if config["raw_dir"] is None else [],   # the simulated participants' calibration
 
 

@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import re
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -228,8 +227,6 @@ PAGES = {
              "verdict rules and every claim that does not reproduce with its likely cause, every figure, every "
              "statistics table, the calibration targets and figures, and every subject's numbers with a link "
              "to the subject's page.",
-    "subject_page": "The page of subject {subject}: its notes, its selected demonstrations and its reconstructions "
-                    "with their first entry, longest stay, time inside and ergodic metric, and its two figures.",
     "summary": "The study's numbers beside the paper's (Markdown): what the study is (design, selection rule, "
                "participants, expert), the verdict rules, every claim of the paper's results (its six tests as "
                "claims of direction, its \"comparable\" claims as non-inferiority tests, the expert's and "

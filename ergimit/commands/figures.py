@@ -29,8 +29,8 @@ def add_arguments(p) -> None:
     p.add_argument("--metrics", required=True, metavar="metrics.csv", help="the demos' success times")
     p.add_argument("--values", required=True, metavar="subjects.csv", help="per-subject values (ergimit stats)")
     p.add_argument("--comparisons", required=True, metavar="comparisons.csv")
-    p.add_argument("--out", nargs=3, required=True, metavar=("FIG2", "FIG3", "FIG4"),
-                   help="the three figures' paths (each written as .png and .pdf)")
+    p.add_argument("--out-dir", required=True, metavar="DIR",
+                   help="writes fig2, fig3 and fig4 here, named as the registry names them (.png and .pdf)")
     p.add_argument("--out-example", required=True, metavar="fig3.json", help="Fig. 3's subject and why")
 
 
@@ -54,6 +54,7 @@ def run(args) -> int:
 
     import pandas as pd
 
+    from .. import registry
     from ..definitions import TaskDefinition
     from ..errors import InputError
     from ..figures.cartpole import comparison_figure, definitions_figure, expert_figure
@@ -63,6 +64,7 @@ def run(args) -> int:
     from ..study.select import read_selection, study_success
     from ..trajectories import atomic_write_text
 
+    out = {key: Path(args.out_dir) / Path(registry.FIGURES[key].file).name for key in ("fig2", "fig3", "fig4")}
     success = study_success(read_study(args.study))
     runs = load_reconstructions(args.expert_reconstructions).get("expert", {})
     if not runs:
@@ -70,7 +72,7 @@ def run(args) -> int:
     seed = min(runs)
     fig = expert_figure(TaskDefinition.load(args.expert_definition), runs[seed], success,
                         title=f"Expert task definition and its reconstruction (seed {seed})")
-    savefig(fig, args.out[0])
+    savefig(fig, out["fig2"])
 
     tables = {read_selection(p).subject: p for p in args.example_selection}
     full = [s for s, p in tables.items() if all(r is None for r in read_selection(p).definitions().values())]
@@ -86,10 +88,10 @@ def run(args) -> int:
     annotation = f"{why}; mean success time: {numbers}" if numbers else why
     panels = subject_panels(tables[subject], [p for p in args.example_definitions if Path(p).parent.name == subject],
                             [d for d in args.example_reconstructions if Path(d).name == subject])
-    savefig(definitions_figure(subject, panels, success, annotation=annotation), args.out[1])
+    savefig(definitions_figure(subject, panels, success, annotation=annotation), out["fig3"])
     savefig(comparison_figure(values, pd.read_csv(args.comparisons, keep_default_na=False, na_values=[""])),
-            args.out[2])
+            out["fig4"])
     atomic_write_text(args.out_example, json.dumps({"subject": subject, "rule": args.example_rule,
                                                     "why": why, "annotation": annotation}, indent=1) + "\n")
-    print(f"wrote {', '.join(args.out)} (.png, .pdf); Fig. 3 shows {annotation}")
+    print(f"wrote {', '.join(map(str, out.values()))} (.png, .pdf); Fig. 3 shows {annotation}")
     return 0

@@ -133,8 +133,8 @@ def cleaning_figure(task: CleaningTask, definitions: dict, demos: tuple, run_fra
     plt = use_style()
     fig, axes = plt.subplots(1, 3, figsize=(11.5, 4.3), width_ratios=(1.0, 1.25, 1.0))
     ax = axes[0]
-    for (name, rec), color, label in zip(demos, ("black", OBSTACLE), ("positive", "negative")):
-        ax.plot(rec.ee[:, 0], rec.ee[:, 1], color=color, linewidth=0.8, label=f"{label} ({name})")
+    for (_, rec), color, label in zip(demos, ("black", OBSTACLE), ("positive", "negative")):
+        ax.plot(rec.ee[:, 0], rec.ee[:, 1], color=color, linewidth=0.8, label=f"{label} demonstration")
     draw_layout(ax, task)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m)")

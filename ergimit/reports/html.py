@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import base64
 import html
-import os
 import re
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -273,9 +272,9 @@ def csv_table(path: str | Path, out_dir: str | Path | None = None) -> str:
     if caption:
         out.append(f"<p>{esc(caption)}</p>")
     if frame.shape[0] > MAX_INLINE_ROWS:
-        out.append(f'<p>{frame.shape[0]} rows of {frame.shape[1]} columns: too long to read here; '
-                   f'<a href="{esc(os.path.relpath(path, out_dir))}">the CSV</a>.</p>' if out_dir else
-                   f"<p>{frame.shape[0]} rows of {frame.shape[1]} columns, in {esc(path.name)}.</p>")
+        where = f"stats/{name}" if path.parent.name in ("stats", "replicate") else name
+        out.append(f"<p>{frame.shape[0]} rows of {frame.shape[1]} columns: too long to read here; in {esc(where)} of "
+                   "the results folder.</p>")
     else:
         # a wide table is split into column groups, each repeating the key columns, so each fits a laptop screen
         keys = [c for c in frame.columns[:2] if not pd.api.types.is_numeric_dtype(frame[c])] or [frame.columns[0]]

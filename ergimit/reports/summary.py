@@ -338,16 +338,34 @@ def arm_failures(arm_text: str) -> list[tuple[str, str, list[str]]]:
     end = next((i for i in range(start + 1, len(lines)) if lines[i].startswith("#")), len(lines))
     section = lines[start + 1:end]
     notes = [s.strip() for s in section if s.strip() and not s.startswith("-")]
-    failed = []
+    failed, quoted = [], {}
     for s in section:
         for mark, verdict in (("not met", "does not reproduce"), ("partly met", "partly"),
                               ("not testable", "not testable")):
             if s.startswith("- ") and f"**{mark}**" in s:
                 title, _, rest = s[2:].partition(f": **{mark}**")
-                why = [f"the numbers: {rest.strip(' .()')}."] + [
-                    "likely cause: " + re.sub(r"^Why [^.]*\.\s*", "", n) for n in notes if _mentions(n, title)]
+                why = [f"the numbers: {rest.strip(' .()')}."]
+                for n in notes:
+                    if _mentions(n, title):   # a note shared by two claims is printed once, then referred to
+                        why.append(f"likely cause: as for {quoted[n]} above." if n in quoted else
+                                   "likely cause: " + re.sub(r"^Why [^.]*\.\s*", "", n))
+                        quoted.setdefault(n, title)
                 failed.append((f"robot arm: {title}", verdict, why))
     return failed
+
+
+def arm_section(arm_text: str) -> str:
+    """The arm summary to append below the claims: each cause note that the claims quote replaced by a pointer
+    to them, so that a paragraph is printed once."""
+    notes = {n for _, _, why in arm_failures(arm_text) for n in why if n.startswith("likely cause: ")
+             and not n.startswith("likely cause: as for ")}
+    out = []
+    for line in arm_text.splitlines():
+        m = re.match(r"^(Why [^.]*)\.\s*(.*)$", line)
+        if m and "likely cause: " + m.group(2) in notes:
+            line = f"{m.group(1)}: the likely cause under the claims that do not (fully) reproduce, above."
+        out.append(line)
+    return "\n".join(out)
 
 
 def _mentions(note: str, title: str) -> bool:
@@ -517,5 +535,5 @@ def summary_markdown(name: str, subjects: list[str], comparisons: pd.DataFrame, 
             out.append(f"- {r.comparison}: {r.n_excluded} of {r.n_subjects} excluded ({r.excluded}).")
     text = "\n".join(out) + "\n"
     if arm_text:
-        text += "\n" + arm_text.strip("\n") + "\n"
+        text += "\n" + arm_section(arm_text).strip("\n") + "\n"
     return text

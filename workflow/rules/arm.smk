@@ -89,8 +89,8 @@ rule arm_figures:
         cleaning=f"{R}/arm/cleaning",
         demos=f"{R}/arm/demos/cleaning",
     output:
-        fig5=report(f"{R}/arm/figures/fig5.png", caption="../report/fig5.rst", category="Arm tasks"),
-        fig6=report(f"{R}/arm/figures/fig6.png", caption="../report/fig6.rst", category="Arm tasks"),
+        fig5=report(f"{R}/arm/figures/fig5.png", caption=caption("fig5"), category="Arm tasks"),
+        fig6=report(f"{R}/arm/figures/fig6.png", caption=caption("fig6"), category="Arm tasks"),
         pdfs=multiext(f"{R}/arm/figures/fig", "5.pdf", "6.pdf"),
     params:
         run=ARM["figure_run"],

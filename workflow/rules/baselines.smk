@@ -33,8 +33,8 @@ rule stats_baselines:
         metrics=f"{R}/metrics.csv",
         validated=f"{R}/validated/study.json",
     output:
-        table=report(f"{R}/stats/baselines.csv", caption="../report/baselines.rst", category="3. Baselines"),
-        figure=report(f"{R}/figures/baselines.png", caption="../report/baselines.rst", category="3. Baselines"),
+        table=report(f"{R}/stats/baselines.csv", caption=caption("table_baselines"), category="3. Baselines"),
+        figure=report(f"{R}/figures/baselines.png", caption=caption("baselines"), category="3. Baselines"),
         pdf=f"{R}/figures/baselines.pdf",
         summary=f"{R}/stats/baselines.md",
     params:

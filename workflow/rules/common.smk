@@ -122,7 +122,6 @@ def read_subjects():
 
 SUBJECTS = read_subjects()
 ALL_SUBJECTS = SUBJECTS + [EXPERT]
-SUBJECT_PAGES = [f"{R}/report/{s}.html" for s in ALL_SUBJECTS]
 
 
 def selection_table(subject):

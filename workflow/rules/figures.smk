@@ -13,15 +13,18 @@ rule figures:
         values=f"{R}/stats/subjects.csv",
         comparisons=f"{R}/stats/comparisons.csv",
     output:
-        fig2=report(f"{R}/figures/fig2.png", caption="../report/fig2.rst", category="Paper figures"),
-        fig3=report(f"{R}/figures/fig3.png", caption="../report/fig3.rst", category="Paper figures"),
-        fig4=report(f"{R}/figures/fig4.png", caption="../report/fig4.rst", category="Paper figures"),
-        pdfs=multiext(f"{R}/figures/fig", "2.pdf", "3.pdf", "4.pdf"),
+        fig2=report(figure_file("fig2"), caption=caption("fig2"), category=registry.FIGURES["fig2"].category),
+        fig3=report(figure_file("fig3"), caption=caption("fig3"), category=registry.FIGURES["fig3"].category),
+        fig4=report(figure_file("fig4"), caption=caption("fig4"), category=registry.FIGURES["fig4"].category),
+        pdfs=[figure_file(key, ".pdf") for key in ("fig2", "fig3", "fig4")],
         example=f"{R}/figures/fig3.json",
     params:
         rule=config["figures"]["example_subject_rule"],
         target=config["figures"]["example_demo_success_s"],
-        subject=config["figures"]["example_subject"],
+        # the configured subject only where the rule uses it (the job does not name a subject Fig. 3 may not show)
+        subject=lambda wildcards: (f"--example-subject {config['figures']['example_subject']}"
+                                   if config["figures"]["example_subject_rule"] == "configured" else ""),
+        out_dir=lambda wildcards, output: os.path.dirname(output.fig2),
     log:
         f"{LOGS}/figures.log",
     conda:
@@ -30,9 +33,9 @@ rule figures:
         "python -m ergimit figures --study {input.study} --expert-definition {input.expert_definition}"
         " --expert-reconstructions {input.expert_reconstructions} --example-selection {input.example_selection}"
         " --example-definitions {input.example_definitions} --example-reconstructions {input.example_reconstructions}"
-        " --example-rule {params.rule} --example-demo-success {params.target} --example-subject {params.subject}"
+        " --example-rule {params.rule} --example-demo-success {params.target} {params.subject}"
         " --metrics {input.metrics} --values {input.values} --comparisons {input.comparisons}"
-        " --out {output.fig2} {output.fig3} {output.fig4} --out-example {output.example} > {log} 2>&1"
+        " --out-dir {params.out_dir} --out-example {output.example} > {log} 2>&1"
 
 
 rule subject_figures:
@@ -43,10 +46,10 @@ rule subject_figures:
         reconstructions=lambda wildcards: reconstruction_dirs(wildcards.subject),
         study=study_dir,
     output:
-        demos=report(f"{R}/figures/subjects/{{subject}}_demos.png", caption="../report/subject_demos.rst",
+        demos=report(f"{R}/figures/subjects/{{subject}}_demos.png", caption=caption("subject_demos"),
                      category="Subjects", subcategory="{subject}"),
         definitions=report(f"{R}/figures/subjects/{{subject}}_definitions.png",
-                           caption="../report/subject_definitions.rst", category="Subjects", subcategory="{subject}"),
+                           caption=caption("subject_definitions"), category="Subjects", subcategory="{subject}"),
         pdfs=multiext(f"{R}/figures/subjects/{{subject}}_", "demos.pdf", "definitions.pdf"),
     params:
         theta_dot_max=config["features"]["theta_dot_max"],

@@ -1,59 +1,37 @@
-"""Reports: an HTML page a subject, the index page, and results/summary.md (our numbers beside the paper's)."""
-
-
-rule report:
-    input:
-        table=f"{R}/selection/{{subject}}/selection.csv",
-        metrics=f"{R}/metrics.csv",
-        demos=f"{R}/figures/subjects/{{subject}}_demos.png",
-        definitions=f"{R}/figures/subjects/{{subject}}_definitions.png",
-        study=study_dir,
-        main_study=STUDY["study"],
-        calibration=CALIBRATION,
-    output:
-        f"{R}/report/{{subject}}.html",
-    params:
-        subjects=" ".join(ALL_SUBJECTS),
-        gap=GAP,
-        calibration=CALIBRATION_ARG,
-        expert=EXPERT_KIND,
-    log:
-        f"{LOGS}/report/{{subject}}.log",
-    conda:
-        ENV
-    shell:
-        "python -m ergimit report --selection {input.table} --metrics {input.metrics}"
-        " --figures {input.demos} {input.definitions}"
-        " --study {input.study} --main-study {input.main_study} --subjects {params.subjects} --gap {params.gap}"
-        " {params.calibration} --expert {params.expert} --out {output} > {log} 2>&1"
+"""Reports: the report folder (the index page and an HTML page a subject), and results/summary.md (our numbers beside
+the paper's)."""
 
 
 rule report_index:
+    # the report folder: the index and every subject's page, so that its links resolve inside it (and inside
+    # the zip of snakemake --report, which bundles the folder)
     input:
-        pages=SUBJECT_PAGES,
         values=f"{R}/stats/subjects.csv",
         stats=stats_tables,
         tables=[selection_table(s) for s in ALL_SUBJECTS],
-        figures=multiext(f"{R}/figures/fig", "4.png", "2.png", "3.png") + [f"{R}/figures/baselines.png"],
-        arm_figures=multiext(f"{R}/arm/figures/fig", "5.png", "6.png") if config["raw_dir"] is None else [],
+        metrics=f"{R}/metrics.csv",
+        subject_figures=[f"{R}/figures/subjects/{s}_{kind}.png" for s in ALL_SUBJECTS for kind in ("demos", "definitions")],
+        figures=lambda wildcards: index_figures(("cartpole", "arm") if config["raw_dir"] is None else ("cartpole",)),
         example=f"{R}/figures/fig3.json",
         summary=f"{R}/summary.md",
         study=STUDY["study"],
         calibration=CALIBRATION,
     output:
-        report(f"{R}/report/index.html", caption="../report/index.rst", category="1. Summary"),
+        report(directory(f"{R}/report"), htmlindex="index.html", caption=caption("index"), category="1. Summary"),
     params:
         calibration=CALIBRATION_ARG,
         expert=EXPERT_KIND,
+        gap=GAP,
     log:
         f"{LOGS}/report_index.log",
     conda:
         ENV
     shell:
-        "python -m ergimit report-index --pages {input.pages} --selection {input.tables} --values {input.values}"
-        " --stats {input.stats} --figures {input.figures} {input.arm_figures} --example {input.example}"
+        "python -m ergimit report-index --selection {input.tables} --values {input.values} --metrics {input.metrics}"
+        " --subject-figures {input.subject_figures} --gap {params.gap}"
+        " --stats {input.stats} --figures {input.figures} --example {input.example}"
         " --summary {input.summary} --study {input.study} {params.calibration} --expert {params.expert}"
-        " --out {output} > {log} 2>&1"
+        " --out {output}/index.html > {log} 2>&1"
 
 
 rule summarize:
@@ -68,7 +46,7 @@ rule summarize:
         baselines=f"{R}/stats/baselines.md",
         arm=[f"{R}/arm/summary.md", f"{R}/arm/baselines.md"] if config["raw_dir"] is None else [],   # a user's study has no arm part
     output:
-        report(f"{R}/summary.md", caption="../report/summary.rst", category="1. Summary"),
+        report(f"{R}/summary.md", caption=caption("summary"), category="1. Summary"),
     params:
         duration=config["reconstruction"]["duration"],
         gap=GAP,

@@ -11,9 +11,9 @@ rule stats:
         metrics=f"{R}/metrics.csv",
         validated=f"{R}/validated/study.json",
     output:
-        comparisons=report(f"{R}/stats/comparisons.csv", caption="../report/stats.rst", category="2. Statistics"),
-        values=report(f"{R}/stats/subjects.csv", caption="../report/stats.rst", category="2. Statistics"),
-        noninferiority=report(f"{R}/stats/noninferiority.csv", caption="../report/stats.rst", category="2. Statistics"),
+        comparisons=report(f"{R}/stats/comparisons.csv", caption=caption("table_comparisons"), category="2. Statistics"),
+        values=report(f"{R}/stats/subjects.csv", caption=caption("table_subjects"), category="2. Statistics"),
+        noninferiority=report(f"{R}/stats/noninferiority.csv", caption=caption("table_noninferiority"), category="2. Statistics"),
     params:
         s=config["stats"],
     log:
@@ -45,8 +45,8 @@ rule run_stats:
         reconstructions=lambda wildcards: [d for s in ALL_SUBJECTS for d in reconstruction_dirs(s)],
         study=STUDY["study"],
     output:
-        runs=report(f"{R}/stats/runs.csv", caption="../report/stats.rst", category="2. Statistics"),
-        densities=report(f"{R}/stats/densities.csv", caption="../report/stats.rst", category="2. Statistics"),
+        runs=report(f"{R}/stats/runs.csv", caption=caption("table_runs"), category="2. Statistics"),
+        densities=report(f"{R}/stats/densities.csv", caption=caption("table_densities"), category="2. Statistics"),
     params:
         gap=GAP,
         theta_dot_max=config["features"]["theta_dot_max"],
@@ -83,9 +83,9 @@ rule stats_review:
         metrics=f"{R}/metrics.csv",
         validated=f"{R}/validated/study.json",
     output:
-        bootstrap=report(f"{R}/stats/bootstrap.csv", caption="../report/stats_review.rst", category="2. Statistics"),
-        mixed=report(f"{R}/stats/mixed_model.csv", caption="../report/stats_review.rst", category="2. Statistics"),
-        power=report(f"{R}/stats/power.csv", caption="../report/stats_review.rst", category="2. Statistics"),
+        bootstrap=report(f"{R}/stats/bootstrap.csv", caption=caption("table_bootstrap"), category="2. Statistics"),
+        mixed=report(f"{R}/stats/mixed_model.csv", caption=caption("table_mixed_model"), category="2. Statistics"),
+        power=report(f"{R}/stats/power.csv", caption=caption("table_power"), category="2. Statistics"),
     params:
         s=config["stats"],
     log:
@@ -106,8 +106,8 @@ rule stats_learning:
         study=STUDY["study"],
         validated=f"{R}/validated/study.json",
     output:
-        attempts=report(f"{R}/stats/attempts.csv", caption="../report/stats_review.rst", category="2. Statistics"),
-        learning=report(f"{R}/stats/learning.csv", caption="../report/stats_review.rst", category="2. Statistics"),
+        attempts=report(f"{R}/stats/attempts.csv", caption=caption("table_attempts"), category="2. Statistics"),
+        learning=report(f"{R}/stats/learning.csv", caption=caption("table_learning"), category="2. Statistics"),
     log:
         f"{LOGS}/stats_learning.log",
     conda:

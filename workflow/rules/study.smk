@@ -39,7 +39,7 @@ if config["raw_dir"] is None:
             study=f"{R}/raw/simulated",
             validated=f"{R}/validated/study.json",
         output:
-            report(directory(f"{R}/calibration"), patterns=["{name}.png"], caption="../report/calibration.rst",
+            report(directory(f"{R}/calibration"), patterns=["{name}.png"], caption=caption("calibration"),
                    category="3. Calibration"),
         params:
             results=results_folder,

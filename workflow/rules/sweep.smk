@@ -67,7 +67,7 @@ if SWEEP is not None:
             metrics=expand(f"{R}/sweep/{{params}}/metrics.csv", params=SWEEP.instance_patterns),
         output:
             csv=f"{R}/sweep/summary.csv",
-            figure=report(multiext(f"{R}/sweep/sweep", ".png", ".pdf"), caption="../report/sweep.rst",
+            figure=report(multiext(f"{R}/sweep/sweep", ".png", ".pdf"), caption=caption("sweep"),
                           category="Parameter sweep"),
         params:
             figure=lambda wildcards, output: output.figure[0].removesuffix(".png"),
