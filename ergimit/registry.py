@@ -682,7 +682,13 @@ METHOD_INTRO = ("Each table is a CSV with a header; numbers are full-precision f
 
 def method_tables() -> str:
     """docs/method.md §7, from its heading up to the next section: every table with its columns."""
-    out = [METHOD_HEAD, "", METHOD_INTRO, ""]
+    out = [METHOD_HEAD, "", METHOD_INTRO, "",
+           "### `metrics.csv` (the results folder's): every evaluated trajectory", "",
+           "Written by the rule `evaluate` (and `evaluate_replicate`, `replicate/metrics.csv`). One row per selected "
+           "demonstration, reconstruction and baseline run; the tables below are computed from it, and the reports "
+           "show its stays without recomputing them.", "", "| column | meaning |", "| --- | --- |"]
+    out += [f"| `{c}` | {d} |" for c, d in METRICS.items()]
+    out.append("")
     for t in TABLES.values():
         out += [f"### `{t.name}.csv`: {t.title}", "", f"Written by {t.written_by}. {t.caption}", "",
                 "| column | meaning |", "| --- | --- |"]

@@ -4,6 +4,7 @@ whose participants the study has; the summary's verdict rules; screenshots for t
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -104,11 +105,24 @@ def test_snakemake_report_has_the_summary_the_tables_and_every_figure(report, tm
     work = report.parents[1]
     out = snakemake(work, *small_args(work), "--report", str(tmp_path / "report.zip"))
     assert out.returncode == 0, out.stderr[-3000:]
-    names = {Path(n).name for n in zipfile.ZipFile(tmp_path / "report.zip").namelist()}
+    archive = zipfile.ZipFile(tmp_path / "report.zip")
+    members = set(archive.namelist())
+    names = {Path(n).name for n in members}
     for name in ("summary.md", "index.html", "comparisons.csv", "subjects.csv", "fig2.png", "fig3.png", "fig4.png",
                  "fig5.png", "fig6.png", "calibration_population.png", "calibration_learning.png",
-                 "calibration_skilled.png", "S01_demos.png", "expert_definitions.png"):
+                 "calibration_skilled.png", "S01_demos.png", "expert_definitions.png", "S01.html", "expert.html",
+                 "runs.csv", "arm_tests.csv"):
         assert name in names, name
+    # every link of the study's pages resolves inside the zip (the report folder is bundled whole)
+    pages = [n for n in members if n.endswith(".html") and Path(n).name != "report.html"]
+    assert len(pages) == len(list(report.glob("*.html"))) >= 3
+    for page in pages:
+        for href in re.findall(r'href="([^"#]+)', archive.read(page).decode()):
+            target = str(Path(os.path.normpath(Path(page).parent / href)))
+            assert target in members, f"{page}: {href} is not in the zip"
+    # each table has its own caption, naming the table (not every output of its rule)
+    rendered = archive.read(next(n for n in members if n.endswith("report.html"))).decode()
+    assert "Statistics table" not in rendered and "Paired comparisons (the paper" in rendered
 
 
 def _traj(inside: list[int], dt: float = 0.05) -> Trajectory:

@@ -8,11 +8,14 @@ DIR/<definition>.json, the same bytes as `learn` writes for the same demos.
 
 from __future__ import annotations
 
+from .. import registry
+
 
 def add_arguments(p) -> None:
     p.add_argument("selection", metavar="SELECTION.csv", help="the subject's selection table (ergimit select)")
-    p.add_argument("--definitions", nargs="+", default=None, metavar="NAME",
-                   help="definitions to learn (default: every one the selection allows)")
+    p.add_argument("--definitions", nargs="+", default=None, metavar="NAME", choices=registry.ALL_DEFINITIONS,
+                   help="definitions to learn, of " + ", ".join(registry.ALL_DEFINITIONS)
+                        + " (default: every one the selection allows)")
     p.add_argument("--negative-weight", type=float, default=0.5, help="gamma in (P - gamma N)/(1 - gamma)")
     p.add_argument("--K", type=int, default=None, help="highest basis order per dimension (default 10)")
     p.add_argument("--theta-dot-max", type=float, default=None, help="theta_dot half-width of the box (rad/s)")

@@ -16,15 +16,15 @@ from __future__ import annotations
 import numpy as np
 
 from ..definitions import TaskDefinition
+from ..registry import OUTCOMES, SHOWN
 from ..evaluation import SUCCESS_THETA, SUCCESS_THETA_DOT
 from ..evaluation import success_intervals as evaluation_intervals
 from ..trajectories import Trajectory, wrap_angle
 from .style import COLORS, use_style
 
 SUCCESS = (SUCCESS_THETA, SUCCESS_THETA_DOT)
-LABELS = {"demos": "demos", "posonly": "posonly", "negonly": "negonly", "posneg": "posneg", "expert": "expert"}
-OUTCOME_LABELS = {"success_time_s": "success time (s), higher is better",
-                  "ergodic_metric": "ergodic metric vs the true task, lower is better"}
+LABELS = {g: g for g in SHOWN}                                         # the groups' names, as the registry's
+OUTCOME_LABELS = {name: o.axis for name, o in OUTCOMES.items()}
 
 
 def success_intervals(traj: Trajectory, success=SUCCESS, gap: float = 0.0) -> list[tuple[float, float]]:

@@ -72,7 +72,7 @@ rule arm_summary:
         metrics=f"{R}/arm/metrics.csv",
         tracking=f"{R}/arm/tracking.csv",
         summary=f"{R}/arm/summary.md",
-        tests=f"{R}/stats/arm_tests.csv",
+        tests=report(f"{R}/stats/arm_tests.csv", caption=caption("table_arm_tests"), category="2. Statistics"),
     params:
         out=lambda wildcards, output: os.path.dirname(output.metrics),
     log:
