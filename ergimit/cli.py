@@ -94,14 +94,15 @@ EXAMPLES = {
                       "--out-attempts attempts.csv --out-learning learning.csv",
     "figures": "python -m ergimit figures --study results/study --expert-definition expert.json "
                "--expert-reconstructions expert/ --example-selection S01/selection.csv --values subjects.csv "
-               "--metrics metrics.csv --comparisons comparisons.csv --out fig2.png fig3.png fig4.png --out-example fig3.json",
+               "--metrics metrics.csv --comparisons comparisons.csv --out-dir figures --out-example fig3.json",
     "subject-figures": "python -m ergimit subject-figures --study results/study --selection S01/selection.csv "
                        "--out-demos S01/demos.png --out-definitions S01/definitions.png",
     "report": "python -m ergimit report --selection S01/selection.csv --metrics S01/metrics.csv "
               "--figures S01/demos.png S01/definitions.png --study results/study --out S01.html",
-    "report-index": "python -m ergimit report-index --pages S01.html --selection S01/selection.csv "
+    "report-index": "python -m ergimit report-index --selection S01/selection.csv --metrics metrics.csv "
+                    "--subject-figures S01_demos.png S01_definitions.png "
                     "--values subjects.csv --figures fig4.png fig2.png fig3.png --stats comparisons.csv "
-                    "--summary summary.md --study results/study --out index.html",
+                    "--summary summary.md --study results/study --out report/index.html",
     "sweep-summary": "python -m ergimit sweep-summary --table sweep.tsv --metrics a/metrics.csv b/metrics.csv "
                      "--out-csv sweep.csv --out-figure sweep.png",
     "summarize": "python -m ergimit summarize --comparisons comparisons.csv --noninferiority noninferiority.csv "

@@ -201,7 +201,8 @@ def test_a_subject_without_negatives_gets_a_note_and_is_counted(results, tmp_pat
     work = tmp_path / "work"
     r = work / "results"
     out = snakemake(work, *small_args(work, f"raw_dir={study}", f"expert_dir={results / 'raw' / 'expert'}",
-                                      targets=[r / "stats" / "comparisons.csv", r / "report" / "S02.html"]))
+                                      targets=[r / "stats" / "comparisons.csv", r / "metrics.csv",
+                                               *(r / "figures" / "subjects" / f"S02_{k}.png" for k in ("demos", "definitions"))]))
     assert out.returncode == 0, out.stderr[-3000:]
     rows = list(csv.DictReader((r / "selection" / "S02" / "selection.csv").open()))
     note = [row["note"] for row in rows if row["role"] == "negative"]
@@ -217,7 +218,14 @@ def test_a_subject_without_negatives_gets_a_note_and_is_counted(results, tmp_pat
         assert (row["n_subjects"], row["n_pairs"], row["n_excluded"]) == (2, 1, 1)
         assert row["excluded"].startswith("S02: no ") and "at least 2" in row["note"] and row["p"] == ""
     assert table.loc[("posonly_vs_demos", "ergodic_metric"), "n_excluded"] == 0
-    page = (r / "report" / "S02.html").read_text()
+    # its page, as the report folder's rule writes it (the folder needs the whole study: written here alone)
+    page_path = tmp_path / "S02.html"
+    done = subprocess.run([sys.executable, "-m", "ergimit", "report", "--selection", str(r / "selection" / "S02" / "selection.csv"),
+                           "--metrics", str(r / "metrics.csv"), "--study", str(study), "--figures",
+                           *(str(r / "figures" / "subjects" / f"S02_{k}.png") for k in ("demos", "definitions")),
+                           "--out", str(page_path)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    page = page_path.read_text()
     assert "posneg skipped" in page and "negonly skipped" in page and "only 0 unsuccessful attempts" in page
 
 
