@@ -169,9 +169,9 @@ FIGURES: dict[str, Figure] = {f.key: f for f in (
            "Analogue of the paper's Fig. 5, three panels: (left) the posonly and (middle) the posneg task "
            "definition over the workspace, each with the arm's measured end-effector path of one run, and (right) "
            "posneg+safe, the same posneg definition run behind the barrier of its learned avoid set (the paper's "
-           "comparisons, posonly and posneg, are pure ergodic control). Red: more density; blue: less than the "
-           "uniform level, on posneg where the negatives went, on posonly the ripples of the cut-off cosine "
-           "series. Obstacle hatched, the reach at which the fingers touch it dashed, target in blue, contacts as "
+           "comparisons, posonly and posneg, are pure ergodic control). Colours centred at zero density: red "
+           "positive, blue negative, on posneg where the negatives went, on posonly only the ripples of the "
+           "cut-off cosine series. Obstacle hatched, the reach at which the fingers touch it dashed, target in blue, contacts as "
            "crosses. Scores come from the measured end effector and pybullet contacts, never from the plan.",
            order=5, part="arm", category="Arm tasks"),
     Figure("fig6", "arm/figures/fig6", "ergimit.figures.arm:cleaning_figure",
@@ -631,8 +631,12 @@ def register_table(table: Table) -> Table:
 # ------------------------------------------------------------------------------------ generated documents
 def _rst(text: str) -> str:
     """A caption as reStructuredText of snakemake --report (a per-subject caption names its wildcard)."""
-    text = text.replace("{subject}", "{{ snakemake.wildcards.subject }}")
+    import re
     import textwrap
+
+    text = re.sub(r"([|*`])", r"\\\1", text)                  # not substitutions, emphasis or literals
+    text = re.sub(r"(\w)_(?=\W|$)", r"\1\\_", text)             # a trailing underscore is a link
+    text = text.replace("{subject}", "{{ snakemake.wildcards.subject }}")
 
     return "\n".join(textwrap.wrap(text, 110, break_on_hyphens=False)) + "\n"
 

@@ -24,7 +24,7 @@ STYLE = """
 body { font-family: "DejaVu Sans", Arial, sans-serif; margin: 1.2em auto; max-width: 1180px; color: #222;
        padding: 0 1em; line-height: 1.4; font-size: 15px; }
 h1 { font-size: 1.55em; margin-bottom: 0.3em; } h2 { font-size: 1.25em; margin-top: 1.6em; border-bottom: 1px solid #ccc; }
-h3 { font-size: 1.08em; margin-top: 1.2em; } h4 { font-size: 1em; }
+h3 { font-size: 1.08em; margin-top: 1.2em; } h4, h5, h6 { font-size: 1em; }
 table { border-collapse: collapse; margin: 0.6em 0; font-size: 0.86em; max-width: 100%; }
 th, td { border: 1px solid #ccc; padding: 0.2em 0.45em; text-align: right; vertical-align: top;
          overflow-wrap: break-word; }
