@@ -69,7 +69,7 @@ def test_default_profile_is_local_and_does_not_override_the_cluster_profile():
 
 def test_resource_template_names_the_pipeline_rules():
     assert resource_rule_names() >= {"simulate_study", "validate_study", "select_demos", "learn", "reconstruct",
-                                     "evaluate", "stats", "figures", "report"}
+                                     "evaluate", "stats", "figures", "report_index"}
 
 
 def test_set_resources_names_are_rules_of_the_snakefile(tmp_path):

@@ -50,7 +50,6 @@ set-resources:
   stats_learning:  {runtime: 10, mem_mb: 1000, cpus_per_task: 1}   # 18-37 s, 290 MB (reads every attempt)
   figures:         {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
   subject_figures: {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
-  report:          {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   report_index:    {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   summarize:       {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   arm_demos:       {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
