@@ -17,7 +17,7 @@ def add_arguments(p) -> None:
     p.add_argument("--study", required=True, metavar="STUDY", help="study folder whose protocol defines success")
     p.add_argument("--K", type=int, default=None, help="highest basis order per dimension of the metric")
     p.add_argument("--theta-dot-max", type=float, default=None, help="theta_dot half-width of the box (rad/s)")
-    p.add_argument("--gap", type=float, default=0.0,
+    p.add_argument("--gap", type=float, default=0.2,
                    help="stays in the success set separated by less than this (s) count as one (longest stay)")
     p.add_argument("--out", required=True, metavar="metrics.csv")
 
