@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # CI step: the study pipeline run through a real single-node SLURM cluster writes the same tables,
-# byte for byte, as a local `--cores 2` run, and a failing rule fails a SLURM run (toy workflow).
+# byte for byte, as a local `--cores 2` run (the published checksums of its configuration), and a
+# failing rule fails a SLURM run (toy workflow).
 #
 #   bash .ci/slurm/run_ci_step.sh [SNAKEMAKE CONFIG ARGS...]   (default: --configfile .ci/slurm/config.yaml,
 #   every rule of the study at the smallest size: the step proves SLURM, not the science)
@@ -84,27 +85,40 @@ rc=$?
 [ $rc -eq 124 ] && fail "SLURM did not come up within the step's ${STEP_TIMEOUT} s"
 [ $rc -eq 0 ] || fail "SLURM could not be installed or did not come up (reason above)"
 
-# --- the same configuration locally and through SLURM, one after the other (one .snakemake lock)
-# The local run is also the check of the compiled arithmetic (docs/engine.md, "Bit-for-bit on every
-# machine"): compiled for this CPU (not the package's generic target), from an empty numba cache, with
-# NumPy's AVX2 loops switched off; the SLURM run uses the warm generic cache of the tests. Their tables
-# must still be byte-identical. (glibc's FMA variants stay on: pybullet's physics calls them, and every
-# x86-64 CPU with FMA gets the same ones; tests/test_fpmath.py switches them off for the cart-pole.)
+# --- the study through SLURM, compiled for this CPU from an empty numba cache with NumPy's AVX2 loops
+# switched off (docs/engine.md, "Bit-for-bit on every machine"); the jobs inherit the step's
+# environment. Its tables must be byte for byte the published ones of its configuration
+# (.ci/slurm/config.sha256, written from a local `--cores 2` run with the package's generic target), so
+# one run proves both that SLURM writes a local run's tables and that the host's compiled arithmetic
+# gives the same bits. Another configuration (arguments) has no published checksums: it is run locally
+# too and the two runs' tables are compared.
 HOST_CPU=$(python -c "import llvmlite.binding as llvm; print(llvm.get_host_cpu_name())")
-say "local run: NUMBA_CPU_NAME=$HOST_CPU, empty cache, NPY_DISABLE_CPU_FEATURES=X86_V3"
-NUMBA_CPU_NAME=$HOST_CPU NUMBA_CACHE_DIR="$WORK/numba-cache-host" NPY_DISABLE_CPU_FEATURES=X86_V3 \
-run_snakemake local -s "$SNAKEFILE" --cores 2 "${CONFIG[@]}" --config "results_dir=$WORK/results-local" \
-    || { show_log local; fail "the local run (--cores 2) failed"; }
+export NUMBA_CPU_NAME=$HOST_CPU NUMBA_CACHE_DIR="$WORK/numba-cache-host" NPY_DISABLE_CPU_FEATURES=X86_V3
+say "slurm run: NUMBA_CPU_NAME=$HOST_CPU, empty cache $NUMBA_CACHE_DIR, NPY_DISABLE_CPU_FEATURES=X86_V3"
 run_snakemake slurm -s "$SNAKEFILE" --profile profiles/slurm "${CONFIG[@]}" --config "results_dir=$WORK/results-slurm" \
     || { show_log slurm; fail "the SLURM run (--profile profiles/slurm) failed"; }
 submitted=$(grep -c "has been submitted with SLURM jobid" "$WORK/slurm.log")
 [ "$submitted" -gt 0 ] || fail "the SLURM run submitted no job (outputs outside results_dir already up to date?)"
 say "slurm: $submitted jobs went through SLURM"
+compiled=$(find "$NUMBA_CACHE_DIR" -name '*.nbi' 2>/dev/null | wc -l)
+[ "$compiled" -gt 0 ] || fail "the SLURM jobs did not compile into $NUMBA_CACHE_DIR: they did not run with the step's environment"
+say "slurm: the jobs compiled $compiled functions for $HOST_CPU"
 
-require=()
-for t in $REQUIRED; do require+=(--require "$t"); done
-python "$HERE/compare_tables.py" "$WORK/results-local" "$WORK/results-slurm" "${require[@]}" \
-    || fail "the SLURM run's tables differ from the local run's"
+if [ $# -eq 0 ]; then
+    bounded python -m ergimit verify "$WORK/results-slurm" --checksums "$HERE/config.sha256" \
+        || fail "the SLURM run's tables differ from the published ones of .ci/slurm/config.yaml (if a change of the \
+study's numbers is meant, regenerate them: snakemake --cores 2 --configfile .ci/slurm/config.yaml --config \
+results_dir=R && python -m ergimit verify R --write .ci/slurm/config.sha256)"
+else
+    unset NUMBA_CPU_NAME NUMBA_CACHE_DIR NPY_DISABLE_CPU_FEATURES
+    run_snakemake local -s "$SNAKEFILE" --cores 2 "${CONFIG[@]}" --config "results_dir=$WORK/results-local" \
+        || { show_log local; fail "the local run (--cores 2) failed"; }
+    require=()
+    for t in $REQUIRED; do require+=(--require "$t"); done
+    python "$HERE/compare_tables.py" "$WORK/results-local" "$WORK/results-slurm" "${require[@]}" \
+        || fail "the SLURM run's tables differ from the local run's"
+fi
+unset NUMBA_CPU_NAME NUMBA_CACHE_DIR NPY_DISABLE_CPU_FEATURES
 
 # --- a failing rule must fail a SLURM run, and the output must name it
 run_snakemake toy-fail -s "$HERE/toy/Snakefile" --profile profiles/slurm --directory "$WORK/toy-fail" \
