@@ -31,6 +31,7 @@ features:              # the task space (theta, theta_dot): basis order and the 
 
 learning:
   negative_weight: 0.5   # gamma in phi = (P - gamma N) / (1 - gamma)
+  representation: spectral   # or kernel: random Fourier features (frequencies, frequency_seed, bandwidth: null = Scott's rule)
 
 reconstruction:        # ergodic SAC from the hanging start
   duration: 30.0       # s

@@ -125,14 +125,24 @@ class TaskDefinition:
 
     @property
     def basis(self) -> Basis:
+        """The spectral basis, or (kernel representation) the `ergimit.kernel_ergodic.KernelBasis`."""
         return self.space.basis
+
+    @property
+    def representation(self) -> str:
+        """"spectral" (the paper's cosine basis) or "kernel" (ergimit.kernel_ergodic)."""
+        return getattr(self.space, "representation", "spectral")
 
     def density_grid(self, points_per_dim: int = 100):
         return self.basis.density_grid(self.phi_k, points_per_dim)
 
     def to_dict(self) -> dict:
-        return {"format": FORMAT, "features": self.space.to_dict(),
-                "phi_k": [float(v) for v in self.phi_k], "provenance": self.provenance}
+        out = {"format": FORMAT, "features": self.space.to_dict(),
+               "phi_k": [float(v) for v in self.phi_k], "provenance": self.provenance}
+        if self.representation != "spectral":   # a spectral file has no such field (older files load unchanged)
+            out = {"format": FORMAT, "representation": self.representation, "features": out["features"],
+                   "kernel": self.space.kernel_dict(), "phi_k": out["phi_k"], "provenance": self.provenance}
+        return out
 
     def save(self, path: str | Path) -> None:
         atomic_write_text(path, json.dumps(self.to_dict(), indent=1) + "\n")
@@ -147,6 +157,11 @@ class TaskDefinition:
             raise InputError(f"{path}: not valid JSON (line {exc.lineno}: {exc.msg}).") from None
         if not isinstance(spec, dict) or spec.get("format") != FORMAT:
             raise InputError(f"{path}: not an ergimit task definition (expected \"format\": \"{FORMAT}\").")
+        representation = spec.get("representation", "spectral")
+        if representation == "kernel":
+            return cls._load_kernel(path, spec, expect)
+        if representation != "spectral":
+            raise InputError(f"{path}: representation {representation!r} is not one of spectral, kernel.")
         try:
             f = spec["features"]
             names, lo, hi = tuple(map(str, f["names"])), tuple(map(float, f["lo"])), tuple(map(float, f["hi"]))
@@ -183,6 +198,34 @@ class TaskDefinition:
                              f"this system needs {len(expect.names)} ({', '.join(expect.names)}).")
         return cls(space, phi_k, spec.get("provenance", {}))
 
+    @classmethod
+    def _load_kernel(cls, path: Path, spec: dict, expect: FeatureSpace | None) -> "TaskDefinition":
+        from .kernel_ergodic import kernel_space_from_dict
+
+        if not isinstance(spec.get("features"), dict) or not isinstance(spec.get("kernel"), dict):
+            raise InputError(f"{path}: a kernel task definition needs the mappings \"features\" and \"kernel\".")
+        space = kernel_space_from_dict(path, spec["features"], spec["kernel"])
+        try:
+            phi_k = np.asarray(spec["phi_k"], float)
+        except KeyError:
+            raise InputError(f"{path}: malformed task definition (missing field 'phi_k').") from None
+        except (TypeError, ValueError) as exc:
+            raise InputError(f"{path}: malformed task definition ({exc}).") from None
+        m = len(space.lattice)
+        if phi_k.shape != (2 * m,):
+            raise InputError(f"{path}: phi_k has {phi_k.size} coefficients; {m} kernel frequencies need {2 * m}.")
+        bad = np.flatnonzero(~np.isfinite(phi_k) | (np.abs(phi_k) > PHI_K_LIMIT))
+        if bad.size:
+            raise InputError(f"{path}: phi_k[{bad[0]}] is {phi_k[bad[0]]:g}; every coefficient must be a finite "
+                             f"number with |phi_k| <= {PHI_K_LIMIT:g}.")
+        if not isinstance(spec.get("provenance", {}), dict):
+            raise InputError(f"{path}: provenance must be a mapping.")
+        if expect is not None and space.names != expect.names:
+            raise InputError(f"{path}: the definition is over {len(space.names)} dimension(s) "
+                             f"({', '.join(space.names)}); this system needs {len(expect.names)} "
+                             f"({', '.join(expect.names)}).")
+        return cls(space, phi_k, spec.get("provenance", {}))
+
 
 PHI_K_LIMIT = 1e6   # far beyond a learned definition's coefficients, far below where the cost overflows
 
@@ -211,15 +254,26 @@ def _describe(demos, label, weights):
 
 
 def learn(space: FeatureSpace, positives=(), negatives=(), uniform: bool = False,
-          negative_weight: float = 0.5, weights=None) -> TaskDefinition:
+          negative_weight: float = 0.5, weights=None, representation: str = "spectral",
+          frequencies: int | None = None, frequency_seed: int | None = None, bandwidth=None) -> TaskDefinition:
     """A task definition from positive and negative demonstrations (see the module's normalisation).
 
     posonly: positives only; negonly: negatives with `uniform=True`; posneg: both. With explicit
     `weights` (one per positive then negative demo, signed), phi_k = sum_j w_j c_{k,j} as given.
+    representation "kernel": the same signed measure as a kernel mean embedding (ergimit.kernel_ergodic),
+    `frequencies` lattice frequencies from `frequency_seed`, bandwidth per feature given or by Scott's rule
+    over all the demos' samples.
     """
     positives, negatives = list(positives), list(negatives)
     if not positives and not negatives:
         raise InputError("learn: no demonstrations given; pass positive demos, or negative demos with --uniform.")
+    if representation not in ("spectral", "kernel"):
+        raise InputError(f"learn: representation {representation!r} is not one of spectral, kernel.")
+    if representation == "kernel" and getattr(space, "representation", "spectral") != "kernel":
+        from .kernel_ergodic import kernel_space
+
+        samples = np.vstack([space.features(d) for d in positives + negatives])
+        space = kernel_space(space, samples, frequencies, frequency_seed, bandwidth)
     basis = space.basis
     if weights is not None:
         demos = positives + negatives
@@ -257,6 +311,8 @@ def learn(space: FeatureSpace, positives=(), negatives=(), uniform: bool = False
         phi = 0.5 * (phi + basis.uniform_phi_k())
         prov["uniform_weight"] = 0.5
     prov["normalisation"] = "(P - gamma N) / (1 - gamma), P and N length-weighted to unit mass"
+    if representation == "kernel":
+        prov["bandwidth_rule"] = "given" if bandwidth is not None else "Scott: std N^(-1/(n+4)) over all demo samples"
     return TaskDefinition(space, phi, prov)
 
 

@@ -54,6 +54,18 @@ def _same_file(positives, negatives):
     return next(((pos[key(n)], n) for n in negatives if key(n) in pos), None)
 
 
+def parse_bandwidth(text):
+    """--bandwidth "0.2" or "0.2,1.5" -> a list of floats (None: Scott's rule)."""
+    from ..errors import InputError
+
+    if text is None:
+        return None
+    try:
+        return [float(v) for v in str(text).split(",")]
+    except ValueError:
+        raise InputError(f"--bandwidth {text}: expected one number, or one per feature separated by commas.") from None
+
+
 def recorded_plant_of(path):
     """The plant parameters to record in a definition (None without --plant)."""
     if path is None:
@@ -82,6 +94,17 @@ def add_arguments(p):
                         "boxes from the system, angles periodic")
     p.add_argument("--box", action="append", default=[], metavar="NAME=LO:HI",
                    help="the box of one feature (repeatable; overrides the system's)")
+    p.add_argument("--representation", choices=("spectral", "kernel"), default="spectral",
+                   help="spectral: the paper's cosine basis (coefficients phi_k up to --K); kernel: the demos' signed "
+                        "sample measure as random Fourier features of a Gaussian kernel (cost linear in the number "
+                        "of features; docs/engine.md)")
+    p.add_argument("--frequencies", type=int, default=None, metavar="M",
+                   help="kernel: number of random frequencies (2M coefficients; default 64)")
+    p.add_argument("--frequency-seed", type=int, default=None, metavar="SEED",
+                   help="kernel: seed of the frequencies (default 0)")
+    p.add_argument("--bandwidth", default=None, metavar="SIGMA[,SIGMA...]",
+                   help="kernel: Gaussian bandwidth, one for all features or one per feature in its units "
+                        "(default: Scott's rule over all the demos' samples)")
     p.add_argument("--out", required=True, metavar="TASK.json", help="task definition file to write")
 
 
@@ -127,8 +150,17 @@ def run(args) -> int:
     check_output(args.out, inputs=[*args.positives, *args.negative])
     pos = [read(f) for f in args.positives]
     neg = [read(f) for f in args.negative]
-    check_size(args.K, [len(d.t) for d in pos + neg])
-    definition = learn(space, pos, neg, uniform=args.uniform, negative_weight=args.negative_weight)
+    kernel = {}
+    if args.representation == "kernel":
+        kernel = dict(representation="kernel", frequencies=args.frequencies, frequency_seed=args.frequency_seed,
+                      bandwidth=parse_bandwidth(args.bandwidth))
+    else:
+        unused = [f"--{k.replace('_', '-')}" for k in ("frequencies", "frequency_seed", "bandwidth")
+                  if getattr(args, k) is not None]
+        if unused:
+            raise InputError(f"{', '.join(unused)}: only for --representation kernel.")
+        check_size(args.K, [len(d.t) for d in pos + neg])
+    definition = learn(space, pos, neg, uniform=args.uniform, negative_weight=args.negative_weight, **kernel)
     if recorded is not None:
         definition.provenance["plant"] = recorded
     definition.save(args.out)

@@ -19,6 +19,11 @@ def add_arguments(p) -> None:
     p.add_argument("--plant", default=None, metavar="PLANT.yaml|STUDY",
                    help="the plant the demos were recorded on (a plant YAML, a study folder or its study.yaml); "
                         "recorded in the definition, where reconstruct takes it from")
+    p.add_argument("--representation", choices=("spectral", "kernel"), default="spectral",
+                   help="the definitions' representation (as learn's)")
+    p.add_argument("--frequencies", type=int, default=None, help="kernel: number of random frequencies")
+    p.add_argument("--frequency-seed", type=int, default=None, help="kernel: seed of the frequencies")
+    p.add_argument("--bandwidth", default=None, help="kernel: bandwidth, one or one per feature (default: Scott's rule)")
     p.add_argument("--out-dir", required=True, metavar="DIR", help="folder for <definition>.json")
 
 
@@ -45,6 +50,12 @@ def run(args) -> int:
     plant = recorded_plant_of(args.plant)
     demos = {role: [read_trajectory(p) for p in demo_paths(args.selection, role)]
              for role in {r for name in names for r in plan[name]}}
+    kernel = {}
+    if args.representation == "kernel":
+        from .learn import parse_bandwidth
+
+        kernel = dict(representation="kernel", frequencies=args.frequencies, frequency_seed=args.frequency_seed,
+                      bandwidth=parse_bandwidth(args.bandwidth))
     out = Path(args.out_dir)
     out.mkdir(parents=True, exist_ok=True)
     for name in names:
@@ -52,7 +63,7 @@ def run(args) -> int:
         pos = demos["positive"] if "positive" in roles else []
         neg = demos["negative"] if "negative" in roles else []
         uniform = "negative" in roles and "positive" not in roles   # negonly: against the uniform distribution
-        definition = learn(space, pos, neg, uniform=uniform, negative_weight=args.negative_weight)
+        definition = learn(space, pos, neg, uniform=uniform, negative_weight=args.negative_weight, **kernel)
         if plant is not None:
             definition.provenance["plant"] = plant
         definition.save(out / f"{name}.json")

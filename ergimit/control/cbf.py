@@ -26,7 +26,7 @@ from numba import njit
 
 from ..errors import InputError
 from ..systems import stopping_point
-from . import basis
+from . import basis, kernel_metric
 from .records import BOX, DISC, keep_out_array
 
 PASSES = 4        # projection passes, each over every set, inside the command limits
@@ -113,6 +113,8 @@ def project_keep_outs(x, u, rows, dt, lo, hi):
 @njit(cache=True)
 def _learned_value(x, task, coef, cos_t, dsin_t, z, dz, work, grad):
     """Value of vol * sum_k coef_k F_k at the features of x, and its gradient in each feature (grad)."""
+    if task.kind == kernel_metric.KERNEL:
+        return kernel_metric.learned_value(x, task, coef, grad)
     basis.tables(x, task.feat_idx, task.lo, task.L, task.periodic, task.inv_hd, z, dz, cos_t, dsin_t)
     return basis.gradient(coef, cos_t, dsin_t, work, grad)
 

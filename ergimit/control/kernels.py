@@ -9,7 +9,7 @@ loop) are in `ergimit.control.loop`, compiled once per system. Everything here r
 import numpy as np
 from numba import njit
 
-from . import basis, cbf
+from . import basis, cbf, kernel_metric
 from ..systems import braking_bound
 
 
@@ -135,6 +135,14 @@ def update_memory(x, task, c_past, t_past, dt):
     inv_hd = task.inv_hd
     n, K1 = inv_hd.shape
     M = c_past.shape[0]
+    if task.kind == kernel_metric.KERNEL:
+        psi = np.empty(M)
+        J1 = kernel_metric.table_size(task.freq)
+        kernel_metric.features(x, task.feat_idx, task.lo, task.L, task.periodic, task.dw, task.freq, task.kscale,
+                               np.empty((n, J1)), np.empty((n, J1)), psi)
+        for r in range(M):
+            c_past[r] = (c_past[r] * t_past + dt * psi[r]) / (t_past + dt)
+        return
     cos_t = np.empty((n, K1))
     dsin_t = np.empty((n, K1))
     work = np.empty(M)

@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from .. import fpmath as fp
-from . import basis
+from . import basis, kernel_metric
 from .ilqr import _ergodic_grad_hess, _solve_spd
 from .kernels import (add_walls_gradient, ergodic_metric, has_safety_sets, mat_mul, mat_tmul_add, running_cost,
                       safe_command, update_memory, vec_tmul_add)
@@ -138,6 +138,11 @@ def feedback_rollout_cost(p, U, dt, limits, task, walls, c_past, t_past, q, R, s
     has_sets = has_safety_sets(task)
     n, K1 = inv_hd.shape
     M = Lam.shape[0]
+    kern = task.kind == kernel_metric.KERNEL
+    freq, dw, kscale = task.freq, task.dw, task.kscale
+    J1 = kernel_metric.table_size(freq)
+    tre = np.empty((n, J1))
+    tim = np.empty((n, J1))
     cos_t = np.empty((n, K1))
     work = np.empty(M)
     k1 = np.empty(ns)
@@ -163,6 +168,15 @@ def feedback_rollout_cost(p, U, dt, limits, task, walls, c_past, t_past, q, R, s
         Uact[j, :] = ua
         Jp[j + 1] = Jp[j] + dt * running_cost(X[j], ua, R, w_state, w_lo, w_hi, w_weight)
         rk4(X[j], ua, p, dt, X[j + 1], k1, k2, k3, k4, tmp)
+        if kern:
+            kernel_metric.features(X[j + 1], feat_idx, lo, L, periodic, dw, freq, kscale, tre, tim, work)
+            for r in range(M):
+                ckp[j + 1, r] = ckp[j, r] + dt * work[r]
+            if wd != 0.0:
+                dens = dt * kernel_metric.value(phi, work)
+                if dens < 0.0:
+                    Jp[j + 1] -= wd * dens
+            continue
         basis.cos_table(X[j + 1], feat_idx, lo, L, periodic, inv_hd, cos_t)
         for r in range(M):
             ckp[j + 1, r] = ckp[j, r]
@@ -205,6 +219,11 @@ def adjoint(p, X, Uact, dt, task, ck, t_past, q, walls, rho):
     wneg = np.empty(M)
     for r in range(M):
         wneg[r] = w[r] - coef * eta * phi[r]
+    kern = task.kind == kernel_metric.KERNEL
+    freq, dw, kscale = task.freq, task.dw, task.kscale
+    J1 = kernel_metric.table_size(freq)
+    tre = np.empty((n, J1))
+    tim = np.empty((n, J1))
     cos_t = np.empty((n, K1))
     dsin_t = np.empty((n, K1))
     work = np.empty(M)
@@ -219,11 +238,17 @@ def adjoint(p, X, Uact, dt, task, ck, t_past, q, walls, rho):
         x = X[j]
         for i in range(ns):
             lx[i] = 0.0
-        basis.tables(x, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
         wx = w
-        if eta != 0.0 and basis.value(phi, cos_t, dsin_t, work) < 0.0:
-            wx = wneg
-        basis.gradient(wx, cos_t, dsin_t, work, g)
+        if kern:
+            kernel_metric.features(x, feat_idx, lo, L, periodic, dw, freq, kscale, tre, tim, work)
+            if eta != 0.0 and kernel_metric.value(phi, work) < 0.0:
+                wx = wneg
+            kernel_metric.gradient(wx, work, freq, dw, g)
+        else:
+            basis.tables(x, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
+            if eta != 0.0 and basis.value(phi, cos_t, dsin_t, work) < 0.0:
+                wx = wneg
+            basis.gradient(wx, cos_t, dsin_t, work, g)
         for i in range(n):
             lx[feat_idx[i]] += g[i]
         add_walls_gradient(x, w_state, w_lo, w_hi, w_weight, 1.0, lx, no_hessian, False)
@@ -375,8 +400,18 @@ def ilqr_refine(p, x0, U, dt, limits, task, walls, c_past, t_past, q, ctl, X, Ua
     ysc = np.empty(m)
     Vx = np.zeros(ns)
     Vxx = np.zeros((ns, ns))
-    _ergodic_grad_hess(X[N], feat_idx, lo, L, periodic, inv_hd, w, dt, Vx, Vxx, z, dz, cos_t, dsin_t, d2_t, work, g,
-                       H, V)
+    kern = task.kind == kernel_metric.KERNEL
+    freq, dw, kscale = task.freq, task.dw, task.kscale
+    J1 = kernel_metric.table_size(freq)
+    tre = np.empty((n, J1))
+    tim = np.empty((n, J1))
+    gn = 2.0 * q * dt * dt / (total * total)   # the kernel metric's Gauss-Newton weight (kernel_metric)
+    if kern:
+        kernel_metric.grad_hess(X[N], feat_idx, lo, L, periodic, dw, freq, kscale, w, dt, gn, Vx, Vxx, tre, tim, work,
+                                g, H, V)
+    else:
+        _ergodic_grad_hess(X[N], feat_idx, lo, L, periodic, inv_hd, w, dt, Vx, Vxx, z, dz, cos_t, dsin_t, d2_t, work,
+                           g, H, V)
     A = np.empty((ns, ns))
     B = np.empty((ns, m))
     fx = np.empty((ns, ns))
@@ -406,7 +441,10 @@ def ilqr_refine(p, x0, U, dt, limits, task, walls, c_past, t_past, q, ctl, X, Ua
             lx[i] = 0.0
             for r in range(ns):
                 lxx[i, r] = 0.0
-        if j > 0:
+        if j > 0 and kern:
+            kernel_metric.grad_hess(x, feat_idx, lo, L, periodic, dw, freq, kscale, w, dt, gn, lx, lxx, tre, tim, work,
+                                    g, H, V)
+        elif j > 0:
             _ergodic_grad_hess(x, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, work,
                                g, H, V)
         add_walls_gradient(x, w_state, w_lo, w_hi, w_weight, dt, lx, lxx, True)

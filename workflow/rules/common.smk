@@ -48,6 +48,11 @@ if set(REPLICATE_SEEDS) & set(SEEDS):
     raise WorkflowError(f"config reconstruction.replicate_seeds: {sorted(set(REPLICATE_SEEDS) & set(SEEDS))} "
                         "also in reconstruction.seeds; the replicate must start from other perturbed starts.")
 FEATURES = "--K {K} --theta-dot-max {theta_dot_max}".format(**config["features"])
+if config["learning"]["representation"] == "kernel":   # the spectral default's command lines stay as they were
+    FEATURES += " --representation kernel --frequencies {frequencies} --frequency-seed {frequency_seed}".format(
+        **config["learning"])
+    if config["learning"]["bandwidth"] is not None:
+        FEATURES += " --bandwidth " + ",".join(repr(float(v)) for v in config["learning"]["bandwidth"])
 
 for key in ("raw_dir", "expert_dir"):
     if config[key] is not None and not Path(config[key]).is_dir():
