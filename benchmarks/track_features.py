@@ -1,6 +1,6 @@
 """Cart-pole with four features (theta, theta_dot, x, x_dot) against the paper's two, track barrier off.
 
-    python benchmarks/track_features.py [--seeds 3] [--duration 30] [--K4 4]
+    python benchmarks/track_features.py [--seeds 3] [--duration 30] [--K4 4] [--representation spectral|kernel|both]
 
 Positives: the expert's three optimal demonstrations (energy-shaping swing-up, LQR balance; seed 0).
 Negatives: two scripted runs that push the hanging cart into each end of the track and hold it there
@@ -58,15 +58,36 @@ def main(argv=None) -> int:
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--duration", type=float, default=30.0)
     ap.add_argument("--K4", type=int, default=4)
+    ap.add_argument("--representation", choices=("spectral", "kernel", "both"), default="spectral",
+                    help="kernel: the 4-feature definitions also (or, with kernel, only) in the kernel representation "
+                         "(--frequencies, bandwidth by Scott's rule over the demos' samples)")
+    ap.add_argument("--frequencies", type=int, default=64)
+    ap.add_argument("--negative-weight", type=float, default=0.5)
+    ap.add_argument("--bandwidth-factor", type=float, default=1.0,
+                    help="kernel: the bandwidth as this multiple of Scott's rule (an investigation, not a default)")
     args = ap.parse_args(argv)
     plant, pos, neg = demos()
     for d in neg:
         print(f"negative {d.source}: |x| > 4 m for {np.mean(np.abs(d.column('x')) > 4):.0%} of its {d.duration:.0f} s")
-    defs = {"theta,theta_dot (K=10)": learn(cartpole_features(), pos, neg),
-            f"theta,theta_dot,x,x_dot (K={args.K4})": learn(
-                state_features(plant, ("theta", "theta_dot", "x", "x_dot"), args.K4), pos, neg),
-            f"posonly, 4 features (K={args.K4})": learn(
-                state_features(plant, ("theta", "theta_dot", "x", "x_dot"), args.K4), pos)}
+    four = state_features(plant, ("theta", "theta_dot", "x", "x_dot"), args.K4)
+    g = args.negative_weight
+    defs = {}
+    if args.representation != "kernel":
+        defs.update({"theta,theta_dot (K=10)": learn(cartpole_features(), pos, neg, negative_weight=g),
+                     f"theta,theta_dot,x,x_dot (K={args.K4})": learn(four, pos, neg, negative_weight=g),
+                     f"posonly, 4 features (K={args.K4})": learn(four, pos)})
+    if args.representation != "spectral":
+        kw = dict(representation="kernel", frequencies=args.frequencies)
+        if args.bandwidth_factor != 1.0:
+            from ergimit.kernel_ergodic import scott_bandwidth
+
+            samples = np.vstack([four.features(d) for d in pos + neg])
+            kw["bandwidth"] = args.bandwidth_factor * scott_bandwidth(samples, four.lo, four.hi)
+        defs.update({f"kernel posneg, 4 features (m={args.frequencies})": learn(four, pos, neg, negative_weight=g,
+                                                                                 **kw),
+                     f"kernel posonly, 4 features (m={args.frequencies})": learn(four, pos, **kw)})
+        kd = defs[f"kernel posneg, 4 features (m={args.frequencies})"]
+        print("kernel bandwidth (Scott):", ", ".join(f"{n} {v:.3g}" for n, v in zip(four.names, kd.basis.sigma)))
     free = CartPole(track_half_length=50.0)
     for label, d in defs.items():
         for seed in range(args.seeds):

@@ -24,7 +24,8 @@ normalised kernel k(x - y) / Z (a density in y) and sum_r phi_r psi_r(x) is the 
 density, the same object the spectral representation's sum_k phi_k F_k is.
 
 The coefficients phi (2m numbers) are the target's embedding, c the trajectory's; the metric is
-sum_r Lambda_r (c_r - phi_r)^2 with Lambda_r = 1, the spectral metric's form, so the controller, its
+sum_r Lambda_r (c_r - phi_r)^2 with Lambda_r = Z / vol (the spectral metric's units, see `Lambda_k`), the
+spectral metric's form, so the controller, its
 memory (a running sum of features), the running density term and the learned safety set take either
 representation through one dispatch on the task's kind.
 """
@@ -143,7 +144,12 @@ class KernelBasis:
 
     @cached_property
     def Lambda_k(self) -> np.ndarray:
-        return np.ones(2 * self.m)
+        """The metric's weight, Z / vol for every feature: epsilon = (1/vol) iint k d(c - mu) d(c - mu) with the
+        unit-peak kernel k, in the spectral metric's units (its F_k are normalised on the box, so it too is
+        a unit-peak kernel's distance over the box's volume). Without it the metric is vol / Z times the
+        spectral one (60x in the cart-pole's 2-D box, 3600x in 4-D) and the controller's q, R and walls,
+        set for the spectral metric, lose their balance (docs/engine.md)."""
+        return np.full(2 * self.m, self.Z / self.volume)
 
     @property
     def volume(self) -> float:
@@ -232,6 +238,17 @@ class KernelBasis:
         out[0::2] = re * self.scale
         out[1::2] = im * self.scale
         return out
+
+    def phi_k_from_density(self, density, points_per_dim: int = 64) -> np.ndarray:
+        """The embedding of a (signed) density callable phi(x (N, n)): the midpoint-grid sample measure
+        sum_g phi(g) cell delta_g, the kernel twin of `Basis.phi_k_from_density`."""
+        from .spectral import weighted_sum
+
+        axes = [lo + (np.arange(points_per_dim) + 0.5) * L / points_per_dim for lo, L in zip(self.lo, self.L)]
+        mesh = np.meshgrid(*axes, indexing="ij")
+        grid = np.stack([m.ravel() for m in mesh], axis=1)
+        cell = float(np.prod(self.L / points_per_dim))
+        return cell * weighted_sum(np.asarray(density(grid), float), self.F_k(grid))
 
     def delta_phi_k(self, point) -> np.ndarray:
         return self.F_k(np.asarray(point, float)[None, :])[0]

@@ -58,7 +58,7 @@ def test_metric_agrees_with_the_brute_force_kernel_double_sum():
     b = d.basis
     traj = circle(0.5, 0.5, 0.25, T=15.0, n=151)
     c = b.c_k(traj.t, traj.states)
-    eps = float(np.sum((c - d.phi_k) ** 2))
+    eps = float(np.sum((c - d.phi_k) ** 2))   # the squared distance of the embeddings (the metric / Lambda)
 
     def trap(t):
         w = np.zeros_like(t)
@@ -122,8 +122,8 @@ def test_compiled_features_gradient_and_curvature(cartpole4):
         assert np.allclose(p, ref, rtol=1e-9, atol=1e-12)
         g = np.empty(n)
         H = np.empty((n, n))
-        v = km.gradient(w, p, task.freq, task.dw, g)
-        km.hessian(w, p, task.freq, task.dw, H)
+        v = km.gradient(w, p, task.omega, g)
+        km.hessian(w, p, task.omega, H)
         assert v == pytest.approx(float(w @ p), rel=1e-12)
         e, E = 1e-4, np.eye(n)
         f = lambda y: float(w @ psi(y))   # noqa: E731
@@ -135,10 +135,11 @@ def test_compiled_features_gradient_and_curvature(cartpole4):
         # Gauss-Newton: J^T J from finite-difference Jacobians of psi
         Jfd = np.stack([(psi(x + e * E[i]) - psi(x - e * E[i])) / (2 * e) for i in range(n)], 1)
         GN = np.zeros((n, n))
-        km.gauss_newton(task.freq, task.dw, task.kscale, 1.0, task.feat_idx, GN)
+        km.gauss_newton(task.omega, task.kscale, 1.0, task.feat_idx, GN)
         assert np.allclose(GN, Jfd.T @ Jfd, rtol=1e-6)
         lx, lxx = np.zeros(4), np.zeros((4, 4))
-        km.grad_hess(x, task.feat_idx, task.lo, task.L, task.periodic, task.dw, task.freq, task.kscale, w, 0.5, 2.0,
+        km.grad_hess(x, task.feat_idx, task.lo, task.L, task.periodic, task.dw, task.freq, task.omega, task.kscale, w,
+                     0.5, 2.0,
                      lx, lxx, np.empty((n, J1)), np.empty((n, J1)), np.empty(M), np.empty(n), np.empty((n, n)),
                      np.empty((n, n)))
         ev, V = np.linalg.eigh(0.5 * fd_H)
@@ -161,16 +162,16 @@ def test_metric_hessian_in_one_sample_is_curvature_plus_gauss_newton(cartpole4):
 
     def eps(x):
         c = rest + dt * b.F_k(x[None])[0] / T
-        return q * float(np.sum((c - d.phi_k) ** 2))
+        return q * float(np.sum(b.Lambda_k * (c - d.phi_k) ** 2))
 
     e, E, n = 1e-4, np.eye(4), 4
     fd_H = np.array([[(eps(x0 + e * (E[i] + E[j])) - eps(x0 + e * (E[i] - E[j])) - eps(x0 - e * (E[i] - E[j]))
                        + eps(x0 - e * (E[i] + E[j]))) / (4 * e * e) for j in range(n)] for i in range(n)])
     c = rest + dt * b.F_k(x0[None])[0] / T
-    w = 2 * q * (c - d.phi_k) / T
+    w = 2 * q * b.Lambda_k * (c - d.phi_k) / T
     H, GN = np.empty((n, n)), np.zeros((n, n))
-    km.hessian(w, b.F_k(x0[None])[0], task.freq, task.dw, H)
-    km.gauss_newton(task.freq, task.dw, task.kscale, 2 * q * dt * dt / T ** 2, task.feat_idx, GN)
+    km.hessian(w, b.F_k(x0[None])[0], task.omega, H)
+    km.gauss_newton(task.omega, task.kscale, 2 * q * b.Lambda_k[0] * dt * dt / T ** 2, task.feat_idx, GN)
     assert np.allclose(dt * H + GN, fd_H, rtol=1e-3, atol=1e-3 * np.abs(fd_H).max())
 
 

@@ -220,7 +220,7 @@ def adjoint(p, X, Uact, dt, task, ck, t_past, q, walls, rho):
     for r in range(M):
         wneg[r] = w[r] - coef * eta * phi[r]
     kern = task.kind == kernel_metric.KERNEL
-    freq, dw, kscale = task.freq, task.dw, task.kscale
+    freq, dw, kscale, omega = task.freq, task.dw, task.kscale, task.omega
     J1 = kernel_metric.table_size(freq)
     tre = np.empty((n, J1))
     tim = np.empty((n, J1))
@@ -243,7 +243,7 @@ def adjoint(p, X, Uact, dt, task, ck, t_past, q, walls, rho):
             kernel_metric.features(x, feat_idx, lo, L, periodic, dw, freq, kscale, tre, tim, work)
             if eta != 0.0 and kernel_metric.value(phi, work) < 0.0:
                 wx = wneg
-            kernel_metric.gradient(wx, work, freq, dw, g)
+            kernel_metric.gradient(wx, work, omega, g)
         else:
             basis.tables(x, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
             if eta != 0.0 and basis.value(phi, cos_t, dsin_t, work) < 0.0:
@@ -401,13 +401,13 @@ def ilqr_refine(p, x0, U, dt, limits, task, walls, c_past, t_past, q, ctl, X, Ua
     Vx = np.zeros(ns)
     Vxx = np.zeros((ns, ns))
     kern = task.kind == kernel_metric.KERNEL
-    freq, dw, kscale = task.freq, task.dw, task.kscale
+    freq, dw, kscale, omega = task.freq, task.dw, task.kscale, task.omega
     J1 = kernel_metric.table_size(freq)
     tre = np.empty((n, J1))
     tim = np.empty((n, J1))
-    gn = 2.0 * q * dt * dt / (total * total)   # the kernel metric's Gauss-Newton weight (kernel_metric)
+    gn = 2.0 * q * Lam[0] * dt * dt / (total * total) if kern else 0.0   # kernel: Gauss-Newton weight (kernel_metric)
     if kern:
-        kernel_metric.grad_hess(X[N], feat_idx, lo, L, periodic, dw, freq, kscale, w, dt, gn, Vx, Vxx, tre, tim, work,
+        kernel_metric.grad_hess(X[N], feat_idx, lo, L, periodic, dw, freq, omega, kscale, w, dt, gn, Vx, Vxx, tre, tim, work,
                                 g, H, V)
     else:
         _ergodic_grad_hess(X[N], feat_idx, lo, L, periodic, inv_hd, w, dt, Vx, Vxx, z, dz, cos_t, dsin_t, d2_t, work,
@@ -442,8 +442,8 @@ def ilqr_refine(p, x0, U, dt, limits, task, walls, c_past, t_past, q, ctl, X, Ua
             for r in range(ns):
                 lxx[i, r] = 0.0
         if j > 0 and kern:
-            kernel_metric.grad_hess(x, feat_idx, lo, L, periodic, dw, freq, kscale, w, dt, gn, lx, lxx, tre, tim, work,
-                                    g, H, V)
+            kernel_metric.grad_hess(x, feat_idx, lo, L, periodic, dw, freq, omega, kscale, w, dt, gn, lx, lxx, tre,
+                                    tim, work, g, H, V)
         elif j > 0:
             _ergodic_grad_hess(x, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, work,
                                g, H, V)

@@ -17,10 +17,10 @@ import numpy as np
 # learned avoid set as the coefficients of vol phi and vol N, its threshold, alpha, the braking
 # acceleration and, per feature, the velocity state and the input that moves it).
 # kind: the representation (0 spectral, 1 kernel: ergimit.control.kernel_metric, whose lattice indices freq
-# (m, n), spacing dw (n) and feature scale kscale; a spectral task has m = 0).
+# (m, n), spacing dw (n), feature scale kscale and frequencies omega = freq * dw; a spectral task has m = 0).
 Task = namedtuple("Task", ("feat_idx", "lo", "L", "periodic", "inv_hd", "Lambda", "phi", "eta", "keep_outs",
                            "avoid", "avoid_threshold", "avoid_alpha", "avoid_accel", "avoid_velocity",
-                           "avoid_input", "kind", "freq", "dw", "kscale"))
+                           "avoid_input", "kind", "freq", "dw", "kscale", "omega"))
 
 # Soft quadratic walls of the cost: weight * (distance of x[state] beyond [lo, hi])^2.
 Walls = namedtuple("Walls", ("state", "lo", "hi", "weight"))

@@ -99,10 +99,11 @@ def make_task(definition: TaskDefinition, feat_idx, density_weight: float = 0.0,
         sets = cbf.pack(None, None, M, feat_idx)
     n = len(space.names)
     if definition.representation == "kernel":   # ergimit.control.kernel_metric; inv_hd is not read
-        kernel = dict(kind=1, freq=basis.freq.copy(), dw=basis.dw.copy(), kscale=float(basis.scale))
+        kernel = dict(kind=1, freq=basis.freq.copy(), dw=basis.dw.copy(), kscale=float(basis.scale),
+                      omega=basis.omega.copy())
         inv_hd = np.ones((n, 1))
     else:
-        kernel = dict(kind=0, freq=np.zeros((0, n), np.int64), dw=np.zeros(n), kscale=0.0)
+        kernel = dict(kind=0, freq=np.zeros((0, n), np.int64), dw=np.zeros(n), kscale=0.0, omega=np.zeros((0, n)))
         inv_hd = per_dimension_inv_h(basis)
     return records.Task(feat_idx, np.asarray(space.lo, float), basis.L.copy(), np.asarray(space.periodic, np.bool_),
                         inv_hd, basis.Lambda_k.copy(), np.asarray(definition.phi_k, float),
