@@ -87,7 +87,7 @@ def main(argv=None) -> int:
                                                                                  **kw),
                      f"kernel posonly, 4 features (m={args.frequencies})": learn(four, pos, **kw)})
         kd = defs[f"kernel posneg, 4 features (m={args.frequencies})"]
-        print("kernel bandwidth (Scott):", ", ".join(f"{n} {v:.3g}" for n, v in zip(four.names, kd.basis.sigma)))
+        print(f"kernel bandwidth ({args.bandwidth_factor:g} x Scott):", ", ".join(f"{n} {v:.3g}" for n, v in zip(four.names, kd.basis.sigma)))
     free = CartPole(track_half_length=50.0)
     for label, d in defs.items():
         for seed in range(args.seeds):
