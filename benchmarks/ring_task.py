@@ -25,7 +25,7 @@ HOLE = 0.2
 
 
 def ring_definition(K: int = 8, hole_density: float = -1.0, representation: str = "spectral",
-                    frequencies: int = 64, seed: int = 0) -> TaskDefinition:
+                    frequencies: int = 64, seed: int = 0, bandwidth=None) -> TaskDefinition:
     """Unit-mass density: hole_density (x uniform = 1 / m^2) inside r < HOLE, uniform on the ring, 0 elsewhere.
 
     representation "kernel": the same signed density as a 256 x 256 midpoint sample measure, bandwidth by
@@ -45,7 +45,7 @@ def ring_definition(K: int = 8, hole_density: float = -1.0, representation: str 
         rng = np.random.default_rng(seed)
         ang, rad = rng.uniform(0, 2 * np.pi, 1800), np.sqrt(rng.uniform(RING[0] ** 2, RING[1] ** 2, 1800))
         ring_samples = CENTRE + np.column_stack([rad * np.cos(ang), rad * np.sin(ang)])
-        space = kernel_space(space, ring_samples, frequencies, seed)
+        space = kernel_space(space, ring_samples, frequencies, seed, bandwidth)
     phi = space.basis.phi_k_from_density(density, points_per_dim=256)
     return TaskDefinition(space, phi, {"method": "synthetic-ring"})
 
@@ -80,10 +80,12 @@ def main():
     ap.add_argument("--keep-out", action="store_true", help="declare the hole as a CBF keep-out disc")
     ap.add_argument("--representation", choices=("spectral", "kernel"), default="spectral")
     ap.add_argument("--frequencies", type=int, default=64, help="kernel: random frequencies")
+    ap.add_argument("--bandwidth", type=float, default=None, help="kernel: bandwidth in m (default: Scott's rule)")
     a = ap.parse_args()
-    definition = ring_definition(representation=a.representation, frequencies=a.frequencies)
+    definition = ring_definition(representation=a.representation, frequencies=a.frequencies, bandwidth=a.bandwidth)
     if a.representation == "kernel":
-        print(f"kernel: m = {definition.basis.m}, bandwidth {definition.basis.sigma.round(4).tolist()} m (Scott)")
+        print(f"kernel: m = {definition.basis.m}, bandwidth {definition.basis.sigma.round(4).tolist()} m "
+              f"({'given' if a.bandwidth else 'Scott'})")
     sac = ARM_SAC if a.horizon is None else replace(ARM_SAC, horizon=a.horizon)
     if a.eta is not None:
         sac = replace(sac, density_weight=a.eta)
