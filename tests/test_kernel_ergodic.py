@@ -288,3 +288,32 @@ def test_learn_command_writes_a_kernel_definition(tmp_path):
     assert d.provenance["method"] == "posneg"
     assert main(["learn", str(tmp_path / "p.csv"), "--bandwidth", "0.3", "--out", str(tmp_path / "s.json")]) == 2
     assert not (tmp_path / "s.json").exists()
+
+
+def test_learned_safety_set_reads_the_kernel_density():
+    """The learned avoid set's barrier value with a kernel task is vol * the smoothed density, its gradient
+    the finite differences of it (cbf._learned_value dispatches on the task's kind)."""
+    from ergimit.control import cbf
+    from ergimit.control.sac import make_task
+    from ergimit.systems import DoubleIntegrator
+
+    d = learn(SPACE2, [circle(0.35, 0.4, 0.12)], [circle(0.7, 0.6, 0.08)], representation="kernel", frequencies=32,
+              bandwidth=0.08)
+    plant = DoubleIntegrator(dims=2, accel_limit=0.5, speed_limit=0.1)
+    neg = learn(SPACE2, [circle(0.7, 0.6, 0.08)], representation="kernel", bandwidth=0.08, frequencies=32).phi_k
+    task = make_task(d, [0, 1], 0.5, cbf.SafetySet(learned=cbf.learned_avoid_set(d, neg)), plant)
+    vol = d.basis.volume
+    n, M = 2, 2 * d.basis.m
+
+    def value(x):
+        g = np.empty(n)
+        v = cbf._learned_value(x, task, task.avoid[0], np.empty((n, 1)), np.empty((n, 1)), np.empty(n), np.empty(n),
+                               np.empty(M), g)
+        return v, g
+
+    x = np.array([0.66, 0.57, 0.0, 0.0])
+    v, g = value(x)
+    assert v == pytest.approx(vol * d.basis.density(d.phi_k, x[None, :2])[0], rel=1e-9)
+    e = 1e-6
+    fd = [(value(x + e * np.eye(4)[i])[0] - value(x - e * np.eye(4)[i])[0]) / (2 * e) for i in range(2)]
+    assert np.allclose(g, fd, rtol=1e-5)
