@@ -11,7 +11,7 @@ import time
 
 import numpy as np
 
-from ergimit.commands.reconstruct_subject import sac_config
+from ergimit.commands.helpers import sac_config
 from ergimit.control.sac import reconstruct
 from ergimit.definitions import TaskDefinition, upright
 from ergimit.evaluation import SUCCESS_THETA, inside_success, success_time

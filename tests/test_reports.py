@@ -224,7 +224,7 @@ def test_pages_figures_and_the_snakefile_import_neither_pandas_nor_numba():
     import sys
 
     code = ("import sys\n"
-            "from ergimit.commands.report_index import participants\n"
+            "from ergimit.commands.helpers import participants\n"
             "from ergimit.evaluation import stays\n"
             "from ergimit.figures.cartpole import definitions_figure, demos_figure\n"
             "from ergimit.reports.html import banner, subject_page\n"

@@ -73,7 +73,7 @@ def run(args) -> int:
     from ..arm.tasks import get_task
     from ..arm.teleop import load_demos
     from ..baselines.arm import arm_baselines
-    from .arm_run import planner_from_args
+    from .helpers import planner_from_args
 
     missing = [o for o in ("task", "demos", "duration", "out") if getattr(args, o) is None]
     if missing:

@@ -10,7 +10,6 @@ the runs at a time in worker processes; the folder is byte-identical for any N.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 from ..arm.tasks import TASKS
@@ -38,31 +37,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, type=Path, help="output folder (replaced if it holds an earlier batch)")
 
 
-def planner_from_args(args):
-    """The ArmPlanner of the command-line options (defaults where not given)."""
-    from dataclasses import fields, replace
-
-    from ..arm.plan import ArmPlanner
-    from ..control.sac import SACConfig
-
-    planner = ArmPlanner()
-    overrides = {k: getattr(args, k) for k in ("K", "negative_weight", "speed_limit", "accel_limit", "safety_threshold")
-                 if getattr(args, k, None) is not None}
-    overrides["safety"] = getattr(args, "safety", "none")
-    for key, value in overrides.items():
-        if key != "safety" and value <= 0 and key != "negative_weight":
-            raise InputError(f"--{key.replace('_', '-')} must be positive, got {value}.")
-    if args.sac:
-        try:
-            sac = json.loads(args.sac)
-        except json.JSONDecodeError as exc:
-            raise InputError(f"--sac: not valid JSON ({exc.msg} at character {exc.pos}).") from None
-        known = {f.name for f in fields(SACConfig)}
-        if not isinstance(sac, dict) or set(sac) - known:
-            bad = sorted(set(sac) - known) if isinstance(sac, dict) else [type(sac).__name__]
-            raise InputError(f"--sac: must be an object with SACConfig fields; unknown {', '.join(map(str, bad))}.")
-        overrides["sac"] = replace(planner.sac, **sac)
-    return replace(planner, **overrides)
 
 
 def run(args) -> int:
@@ -74,6 +48,8 @@ def run(args) -> int:
     if args.jobs < 1:
         raise InputError(f"--jobs must be at least 1, got {args.jobs}.")
     task = get_task(args.task)
+    from .helpers import planner_from_args
+
     batch = run_batch(task, args.demos, args.runs, args.seed, args.duration, planner_from_args(args), jobs=args.jobs)
     write_batch(batch, args.out, args.demos)
     collided = sum(r.score.collided for r in batch.runs)

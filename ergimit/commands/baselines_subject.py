@@ -26,7 +26,7 @@ def run(args) -> int:
     from ..baselines.study import write_subject_baselines
     from ..errors import InputError
     from ..study.format import read_study_file
-    from .reconstruct_subject import sac_config
+    from .helpers import sac_config
 
     if args.duration <= 0:
         raise InputError(f"--duration must be positive, got {args.duration}.")

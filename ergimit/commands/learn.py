@@ -54,14 +54,6 @@ def _same_file(positives, negatives):
     return next(((pos[key(n)], n) for n in negatives if key(n) in pos), None)
 
 
-def recorded_plant_of(path):
-    """The plant parameters to record in a definition (None without --plant)."""
-    if path is None:
-        return None
-    from ..systems import load_plant
-
-    return load_plant(path).to_dict()
-
 
 def add_arguments(p):
     p.add_argument("positives", nargs="*", metavar="POS.csv",
@@ -123,6 +115,8 @@ def run(args) -> int:
     if same:
         raise InputError(f"{same[1]}: the same file as the positive {same[0]}; a demonstration is either what to do "
                          f"or what not to do.")
+    from .helpers import recorded_plant_of
+
     recorded = recorded_plant_of(args.plant)
     check_output(args.out, inputs=[*args.positives, *args.negative])
     pos = [read(f) for f in args.positives]

@@ -41,7 +41,7 @@ def run(args) -> int:
         if allowed[name] is not None:
             raise InputError(f"{args.selection}: {selection.subject} cannot learn {name}: {allowed[name]}.")
     space = cartpole_features(args.theta_dot_max, args.K)
-    from .learn import recorded_plant_of
+    from .helpers import recorded_plant_of
     plant = recorded_plant_of(args.plant)
     demos = {role: [read_trajectory(p) for p in demo_paths(args.selection, role)]
              for role in {r for name in names for r in plan[name]}}

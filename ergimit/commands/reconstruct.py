@@ -3,12 +3,8 @@
 
 import sys
 
-from .controller_options import add_controller_arguments, check_duration, check_seed, controller_config
+from .helpers import add_controller_arguments, check_duration, check_seed, controller_config
 
-# Memory a reconstruction keeps per simulated second (measured: tracemalloc peak of 2 s and 8 s runs of the
-# upright task, 145.9 kB and 163.1 kB, i.e. 2.9 kB/s; rounded up). A run is refused when its estimate exceeds
-# the memory available, before anything is allocated.
-BYTES_PER_SECOND = 4096
 
 
 def recorded_plant(task: str):

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 
 def add_arguments(p) -> None:
-    from .controller_options import add_controller_arguments
+    from .helpers import add_controller_arguments
 
     p.add_argument("definitions", nargs="+", metavar="DEF.json", help="task definitions; the file stem names each")
     p.add_argument("--plant", "--study", dest="study", required=True, metavar="PLANT.yaml|STUDY",
@@ -22,13 +22,6 @@ def add_arguments(p) -> None:
     p.add_argument("--duration", type=float, default=30.0, help="seconds to run (default 30)")
     add_controller_arguments(p)
     p.add_argument("--out", required=True, metavar="DIR")
-
-
-def sac_config(overrides: list[str]):
-    """SACConfig with NAME=VALUE overrides (see controller_options.sac_config)."""
-    from .controller_options import sac_config as parse
-
-    return parse(overrides)
 
 
 def run(args) -> int:
@@ -41,7 +34,7 @@ def run(args) -> int:
     from ..study.results import reconstruction_name
     from ..systems import load_plant
     from ..trajectories import write_trajectory
-    from .controller_options import check_duration, check_seed, controller_config
+    from .helpers import check_duration, check_seed, controller_config
 
     for seed in args.seeds:
         check_seed(seed, "--seeds")

@@ -30,7 +30,7 @@ def run(args) -> int:
     from ..study.results import load_reconstructions, read_metric_rows
     from ..study.select import demo_paths, read_selection, study_success
     from ..trajectories import atomic_write_text, read_trajectory
-    from .report_index import participants
+    from .helpers import participants
 
     study = read_study_file(args.study)
     success = study_success(study)

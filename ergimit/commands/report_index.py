@@ -22,21 +22,6 @@ def add_arguments(p) -> None:
     p.add_argument("--out", required=True, metavar="index.html")
 
 
-def participants(folder) -> tuple[str, dict | None]:
-    """("simulated", calibration.json) with a calibration folder, else ("recorded", None)."""
-    import json
-    from pathlib import Path
-
-    from ..errors import InputError
-
-    if not folder:
-        return "recorded", None
-    path = Path(folder) / "calibration.json"
-    try:
-        return "simulated", json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as exc:
-        raise InputError(f"{path}: cannot read the calibration report ({exc}).") from None
-
 
 def run(args) -> int:
     import json
@@ -57,6 +42,8 @@ def run(args) -> int:
         raise InputError(f"--pages: no page for subject {', '.join(missing)}; the index links one page a subject.")
     figures = {Path(p).stem: p for p in args.figures}
     values = pd.read_csv(args.values, keep_default_na=False, na_values=[""])
+    from .helpers import participants
+
     kind, calibration = participants(args.calibration)
     example = json.loads(Path(args.example).read_text()) if args.example else None
     study = read_study(args.study)

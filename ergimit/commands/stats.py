@@ -25,17 +25,6 @@ def add_arguments(p) -> None:
     p.add_argument("--alpha", type=float, default=0.05, help="level of the non-inferiority tests (default 0.05)")
 
 
-def validated_subjects(path) -> list[str]:
-    """The subjects of a validation summary (python -m ergimit validate --summary)."""
-    import json
-
-    from ..errors import InputError
-
-    try:
-        return list(json.loads(open(path).read())["subjects"])
-    except (OSError, ValueError, KeyError, TypeError) as exc:
-        raise InputError(f"{path}: not a validation summary with a subjects list ({exc}).") from None
-
 
 def run(args) -> int:
     from ..errors import InputError
@@ -43,6 +32,7 @@ def run(args) -> int:
     from ..stats.robustness import noninferiority
     from ..study.results import read_metrics
     from ..trajectories import atomic_write_text
+    from .helpers import validated_subjects
 
     for name, value, high in (("--margin", args.margin, 1.0), ("--alpha", args.alpha, 0.5)):
         if not 0 < value < high:

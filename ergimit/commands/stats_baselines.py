@@ -27,7 +27,7 @@ def run(args) -> int:
     from ..stats.baselines import compare_baselines, method_values
     from ..study.results import read_metrics
     from ..trajectories import atomic_write_text
-    from .stats import validated_subjects
+    from .helpers import validated_subjects
 
     subjects = validated_subjects(args.validated)
     metrics = read_metrics(args.metrics)

@@ -21,7 +21,7 @@ def run(args) -> int:
     from ..stats.learning import attempt_table, learning
     from ..study.format import read_study
     from ..trajectories import atomic_write_text
-    from .stats import validated_subjects
+    from .helpers import validated_subjects
 
     subjects = validated_subjects(args.validated)
     study = read_study(args.study)

@@ -41,7 +41,7 @@ def run(args) -> int:
     from ..stats.robustness import bootstrap, mixed_model
     from ..study.results import read_metrics
     from ..trajectories import atomic_write_text
-    from .stats import validated_subjects
+    from .helpers import validated_subjects
 
     check_arguments(args)
     subjects = validated_subjects(args.validated)

@@ -1,10 +1,24 @@
-"""The options every command that runs the ergodic controller takes, one way: `--q --R --horizon --dt
---replan-every --controller` for the settings users change, `--sac NAME=VALUE` for any other field of
-`ergimit.control.sac.SACConfig`; checked here, each bad value one sentence, before any work."""
+"""What several commands share, one way (a command imports this module, never another command):
+
+- the controller's options (`--q --R --horizon --dt --replan-every --controller` for the settings users change,
+  `--sac NAME=VALUE` for any other field of `ergimit.control.sac.SACConfig`), each bad value one sentence;
+- the arm planner of the command line (`planner_from_args`);
+- the plant a definition records (`recorded_plant_of`), the subjects of a validation summary
+  (`validated_subjects`), where the participants come from (`participants`);
+- `--paths-relative-to DIR`: the paths a command records, written as seen from DIR (`add_paths_relative_to`,
+  `recorded_path`), so that a results folder records the same bytes wherever it is written.
+"""
 
 from __future__ import annotations
 
 import math
+import os
+
+# Memory a reconstruction keeps per simulated second (measured: tracemalloc peak of 2 s and 8 s runs of the
+# upright task, 145.9 kB and 163.1 kB, i.e. 2.9 kB/s; rounded up). A run is refused when its estimate exceeds
+# the memory available, before anything is allocated.
+BYTES_PER_SECOND = 4096
+
 
 WEIGHTS = (1e-12, 1e12)      # q and R beyond these overflow or vanish against the other cost term
 MAX_HORIZON_STEPS = 10_000   # steps of one plan (horizon / dt)
@@ -98,12 +112,11 @@ def check_seed(seed: int, option: str = "--seed") -> None:
 
 
 def check_duration(duration: float, sample_rate: float | None = None) -> None:
-    """A finite run of at least two samples whose memory estimate fits (see reconstruct.BYTES_PER_SECOND)."""
+    """A finite run of at least two samples whose memory estimate fits (see BYTES_PER_SECOND)."""
     import os
 
     from ..errors import InputError
-    from .reconstruct import BYTES_PER_SECOND
-
+    
     if not (math.isfinite(duration) and duration > 0):
         raise InputError(f"--duration {duration:g}: the run's length must be a finite number of seconds > 0.")
     if sample_rate is not None and duration * sample_rate < 1:
@@ -117,3 +130,84 @@ def check_duration(duration: float, sample_rate: float | None = None) -> None:
     if need > available:
         raise InputError(f"--duration {duration:g}: the run would need about {need / 2**30:.3g} GiB, more than the "
                          f"memory available; run it in shorter pieces.")
+
+
+def add_paths_relative_to(p) -> None:
+    p.add_argument("--paths-relative-to", default=None, metavar="DIR",
+                   help="write the paths this command records relative to DIR (those inside it; others absolute), "
+                        "so that a results folder records the same bytes wherever it is; default: as given")
+
+
+def recorded_path(path, base: str | None) -> str:
+    """`path` as a command records it: as given without `base`; with `base`, relative to it if it lies inside
+    `base` (or is `base`), else absolute."""
+    if base is None:
+        return str(path)
+    path, root = os.path.abspath(path), os.path.abspath(base)
+    return os.path.relpath(path, root) if path == root or path.startswith(root + os.sep) else path
+
+
+def recorded_plant_of(path):
+    """The plant parameters to record in a definition (None without --plant)."""
+    if path is None:
+        return None
+    from ..systems import load_plant
+
+    return load_plant(path).to_dict()
+
+
+def validated_subjects(path) -> list[str]:
+    """The subjects of a validation summary (python -m ergimit validate --summary)."""
+    import json
+
+    from ..errors import InputError
+
+    try:
+        return list(json.loads(open(path).read())["subjects"])
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise InputError(f"{path}: not a validation summary with a subjects list ({exc}).") from None
+
+
+def participants(folder) -> tuple[str, dict | None]:
+    """("simulated", calibration.json) with a calibration folder, else ("recorded", None)."""
+    import json
+    from pathlib import Path
+
+    from ..errors import InputError
+
+    if not folder:
+        return "recorded", None
+    path = Path(folder) / "calibration.json"
+    try:
+        return "simulated", json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise InputError(f"{path}: cannot read the calibration report ({exc}).") from None
+
+
+def planner_from_args(args):
+    """The ArmPlanner of the command-line options (defaults where not given)."""
+    import json
+    from dataclasses import fields, replace
+
+    from ..arm.plan import ArmPlanner
+    from ..control.sac import SACConfig
+    from ..errors import InputError
+
+    planner = ArmPlanner()
+    overrides = {k: getattr(args, k) for k in ("K", "negative_weight", "speed_limit", "accel_limit", "safety_threshold")
+                 if getattr(args, k, None) is not None}
+    overrides["safety"] = getattr(args, "safety", "none")
+    for key, value in overrides.items():
+        if key != "safety" and value <= 0 and key != "negative_weight":
+            raise InputError(f"--{key.replace('_', '-')} must be positive, got {value}.")
+    if args.sac:
+        try:
+            sac = json.loads(args.sac)
+        except json.JSONDecodeError as exc:
+            raise InputError(f"--sac: not valid JSON ({exc.msg} at character {exc.pos}).") from None
+        known = {f.name for f in fields(SACConfig)}
+        if not isinstance(sac, dict) or set(sac) - known:
+            bad = sorted(set(sac) - known) if isinstance(sac, dict) else [type(sac).__name__]
+            raise InputError(f"--sac: must be an object with SACConfig fields; unknown {', '.join(map(str, bad))}.")
+        overrides["sac"] = replace(planner.sac, **sac)
+    return replace(planner, **overrides)
