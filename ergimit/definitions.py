@@ -17,7 +17,8 @@ import numpy as np
 
 from .errors import InputError
 from .spectral import Basis, weighted_sum
-from .trajectories import Trajectory, atomic_write_text, read_text
+from .trajectories import Trajectory, read_text
+from .fileio import atomic_write_text
 
 FORMAT = "ergimit-task-definition/1"
 

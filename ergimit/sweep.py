@@ -17,7 +17,7 @@ import pandas as pd
 from .errors import InputError
 from .stats import OUTCOMES, subject_values
 from .study.results import read_metrics
-from .trajectories import atomic_write_text
+from .fileio import atomic_write_text
 
 PARAMETERS = {"K": int, "horizon": float, "q": float, "negative_weight": float}
 GROUPS = ("demos", "posonly", "negonly", "posneg")

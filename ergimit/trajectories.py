@@ -8,7 +8,6 @@ is one sentence naming the file, the row and the rule broken.
 from __future__ import annotations
 
 import gzip
-import math
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -16,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import InputError
+from .fileio import atomic_write_text, format_rows
 
 CARTPOLE_COLUMNS = ("t", "theta", "theta_dot", "x", "x_dot", "u")
 
@@ -183,12 +183,6 @@ def read_trajectory(path: str | Path, columns=CARTPOLE_COLUMNS, optional=("u",))
     return traj
 
 
-def format_rows(columns, data: np.ndarray) -> str:
-    """CSV text with a fixed float format, so that the same numbers always give the same bytes."""
-    lines = [",".join(columns)]
-    for row in np.asarray(data, float).tolist():
-        lines.append(",".join(repr(v) if math.isfinite(v) else "" for v in row))
-    return "\n".join(lines) + "\n"
 
 
 def trajectory_text(traj: Trajectory) -> str:
@@ -200,58 +194,3 @@ def trajectory_text(traj: Trajectory) -> str:
 def write_trajectory(path: str | Path, traj: Trajectory) -> None:
     """Write a trajectory CSV atomically (a partial file never looks complete)."""
     atomic_write_text(Path(path), trajectory_text(traj))
-
-
-def check_output(path: str | Path, option: str = "--out", inputs=()) -> Path:
-    """Refuse an output path that cannot be a file (a folder, or under a file), or that is one of the command's
-    `inputs` (it would overwrite them), before any work is done."""
-    import os
-
-    path = Path(path)
-    if path.is_dir():
-        raise InputError(f"{option} {path}: is a folder; name a file to write.")
-    if path.exists():
-        for given in inputs:
-            try:
-                if os.path.samefile(path, given):
-                    raise InputError(f"{option} {path}: is also an input of this command ({given}); writing it "
-                                     f"would overwrite it, so name another file.")
-            except OSError:
-                continue
-    parent = next((p for p in path.parents if p.exists()), None)
-    if parent is not None and not parent.is_dir():
-        raise InputError(f"{option} {path}: {parent} is a file, not a folder; name a file in a folder.")
-    return path
-
-
-def atomic_write_text(path: str | Path, text: str) -> None:
-    """Write to a temporary sibling and rename, so readers never see half a file."""
-    atomic_write_bytes(path, text.encode())
-
-
-def atomic_write_bytes(path: str | Path, data: bytes) -> None:
-    """Write to a temporary sibling and rename; on failure nothing is left behind (no partial file, no .tmp)."""
-    path = check_output(path, "output")
-    tmp = path.with_name(f".{path.name}.tmp")
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        tmp.write_bytes(data)
-        tmp.replace(path)
-    except OSError as exc:
-        tmp.unlink(missing_ok=True)
-        raise InputError(f"{path}: cannot write the file ({exc.strerror or exc}).") from None
-
-
-def swap_in_folder(tmp: str | Path, out: str | Path) -> None:
-    """Put the finished folder `tmp` in the place of `out` (replacing an older one whole)."""
-    import shutil
-
-    tmp, out = Path(tmp), Path(out)
-    if out.exists():
-        old = out.with_name(f".{out.name}.old")
-        shutil.rmtree(old, ignore_errors=True)
-        out.rename(old)
-        tmp.rename(out)
-        shutil.rmtree(old)
-    else:
-        tmp.rename(out)

@@ -22,7 +22,8 @@ from ergimit.evaluation import success_time
 from ergimit.study.expert import optimal_demonstration
 from ergimit.study.select import EXPERT, EXPERT_DEFINITIONS, SUBJECT_DEFINITIONS, demo_paths, read_selection
 from ergimit.systems import load_plant
-from ergimit.trajectories import Trajectory, format_rows
+from ergimit.trajectories import Trajectory
+from ergimit.fileio import format_rows
 
 from small_pipeline import small_run
 

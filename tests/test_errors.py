@@ -27,7 +27,7 @@ from ergimit.cli import main
 from ergimit.definitions import upright
 from ergimit.study.format import DEFAULT_PROTOCOL, format_trial_rows, write_participants, write_study_yaml
 from ergimit.systems import default_plant_path
-from ergimit.trajectories import format_rows
+from ergimit.fileio import format_rows
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "errors.md"
 COLUMNS = ("t", "theta", "theta_dot", "x", "x_dot", "u")

@@ -28,7 +28,8 @@ from ergimit.definitions import TaskDefinition, upright
 from ergimit.errors import InputError
 from ergimit.study.format import DEFAULT_PROTOCOL, format_trial_rows, write_participants, write_study_yaml
 from ergimit.systems import default_plant_path
-from ergimit.trajectories import format_rows, read_trajectory
+from ergimit.trajectories import read_trajectory
+from ergimit.fileio import format_rows
 
 SETTINGS = settings(max_examples=40, deadline=None, derandomize=True, database=None,
                     suppress_health_check=[HealthCheck.too_slow])

@@ -14,7 +14,9 @@ import pytest
 from scipy import stats
 from statsmodels.stats.multitest import multipletests
 
-from ergimit.stats import COMPARISON_COLUMNS, COMPARISONS, compare, format_table, holm, paired_test, subject_values
+from ergimit.stats import COMPARISON_COLUMNS, COMPARISONS, compare, holm, paired_test, subject_values
+
+from ergimit.fileio import format_table
 
 A = np.array([5.1, 7.3, 2.2, 9.8, 4.4, 6.0, 3.3, 8.1, 5.5, 7.7])
 B = np.array([3.0, 6.9, 2.5, 7.1, 2.0, 5.2, 3.1, 5.0, 4.9, 6.0])

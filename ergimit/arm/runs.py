@@ -30,8 +30,8 @@ import pandas as pd
 
 from ..definitions import TaskDefinition
 from ..errors import InputError
-from ..stats import format_table
-from ..trajectories import atomic_write_text, format_rows, swap_in_folder
+from ..fileio import format_table
+from ..fileio import atomic_write_text, format_rows, swap_in_folder
 from .plan import DEFINITIONS, SAFE, ArmPlanner, ArmRun, learn_definitions, run_arm
 from .scores import ReachingScore
 from .tasks import TaskLayout

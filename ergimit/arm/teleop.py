@@ -18,7 +18,8 @@ import numpy as np
 import pybullet as p
 
 from ..errors import InputError
-from ..trajectories import Trajectory, atomic_write_text, format_rows, read_trajectory
+from ..trajectories import Trajectory, read_trajectory
+from ..fileio import atomic_write_text, format_rows
 from .sim import CONTROL_DT, ArmSim
 
 # Arrow key -> direction in the base frame, for a camera behind the robot looking along +x.

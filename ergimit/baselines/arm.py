@@ -21,7 +21,8 @@ import pandas as pd
 from ..arm.plan import ArmPlanner, execute_and_score, feature_space, run_start, select_demos
 from ..arm.tasks import TaskLayout
 from ..control.sac import limits_and_walls
-from ..trajectories import Trajectory, atomic_write_text, format_rows
+from ..trajectories import Trajectory
+from ..fileio import atomic_write_text, format_rows
 from . import BASELINE_SOURCES, TRAINING_DEFINITION, USES_NEGATIVES
 from .learn import train_baseline
 from .policy import save_policy
@@ -88,7 +89,7 @@ def arm_baselines(task: TaskLayout, demos, runs: int, seed: int, duration: float
                          "collided": bool(result.collided)})
             log(f"{task.name} {baseline} run {run}: score {result.score:.4g}, contact {bool(result.collided)}")
     table = pd.DataFrame(rows, columns=list(METRIC_COLUMNS))
-    from ..stats import format_table
+    from ..fileio import format_table
 
     atomic_write_text(tmp / "metrics.csv", format_table(table))
     shutil.rmtree(out, ignore_errors=True)

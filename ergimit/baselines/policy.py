@@ -29,7 +29,7 @@ from numba import njit
 
 from .. import fpmath as fp
 from ..errors import InputError
-from ..trajectories import atomic_write_text
+from ..fileio import atomic_write_text
 from . import mlp
 
 FORMAT = "ergimit-policy"

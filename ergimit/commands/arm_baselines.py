@@ -40,8 +40,8 @@ def run(args) -> int:
     import pandas as pd
 
     from ..errors import InputError
-    from ..stats import format_table
-    from ..trajectories import atomic_write_text
+    from ..fileio import format_table
+    from ..fileio import atomic_write_text
 
     if args.summarize:
         from ..baselines.arm import side_by_side

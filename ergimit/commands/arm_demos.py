@@ -31,7 +31,7 @@ def run(args) -> int:
     from ..arm.sim import CONTROL_DT
     from ..arm.tasks import get_task
     from ..arm.teleop import DEMO_COLUMNS, LABEL_PREFIXES
-    from ..trajectories import swap_in_folder
+    from ..fileio import swap_in_folder
 
     if args.seed < 0:
         raise InputError(f"--seed must be a non-negative integer, got {args.seed}.")

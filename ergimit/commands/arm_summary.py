@@ -21,8 +21,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args) -> int:
     from ..arm.summary import _per_definition, merged_tables, read_batch, summary_text, test_table
-    from ..stats import format_table
-    from ..trajectories import atomic_write_text
+    from ..fileio import format_table
+    from ..fileio import atomic_write_text
 
     batches = [read_batch(folder) for folder in args.batches]
     metrics, tracking = merged_tables(batches)

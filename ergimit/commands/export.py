@@ -26,7 +26,8 @@ def run(args) -> int:
     from ..errors import InputError
     from ..study.format import attempt_trajectory, read_study
     from ..study.validate import validate_study
-    from ..trajectories import atomic_write_text, trajectory_text
+    from ..trajectories import trajectory_text
+    from ..fileio import atomic_write_text
 
     if args.attempt is not None and args.set_ is None:
         raise InputError(f"--attempt {args.attempt}: give its --set too (attempts are numbered within a set).")

@@ -61,7 +61,7 @@ def run(args) -> int:
     from ..study.format import read_study
     from ..study.results import load_reconstructions, read_metrics, subject_panels
     from ..study.select import read_selection, study_success
-    from ..trajectories import atomic_write_text
+    from ..fileio import atomic_write_text
 
     success = study_success(read_study(args.study))
     runs = load_reconstructions(args.expert_reconstructions).get("expert", {})

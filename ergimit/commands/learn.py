@@ -79,7 +79,8 @@ def add_arguments(p):
 
 def run(args) -> int:
     from ..definitions import cartpole_features, learn
-    from ..trajectories import check_output, read_trajectory
+    from ..trajectories import read_trajectory
+    from ..fileio import check_output
 
     from ..errors import InputError
 

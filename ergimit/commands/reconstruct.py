@@ -44,7 +44,8 @@ def run(args) -> int:
     from ..errors import InputError
     from ..control.sac import feature_indices
     from ..systems import load_plant, plant_from_dict
-    from ..trajectories import check_output, write_trajectory
+    from ..trajectories import write_trajectory
+    from ..fileio import check_output
 
     check_seed(args.seed)
     check_duration(args.duration)

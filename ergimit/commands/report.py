@@ -29,7 +29,8 @@ def run(args) -> int:
     from ..study.format import read_study_file
     from ..study.results import load_reconstructions, read_metric_rows
     from ..study.select import demo_paths, read_selection, study_success
-    from ..trajectories import atomic_write_text, read_trajectory
+    from ..trajectories import read_trajectory
+    from ..fileio import atomic_write_text
     from .helpers import participants
 
     study = read_study_file(args.study)

@@ -33,7 +33,7 @@ def run(args) -> int:
     from ..reports.html import banner, index_page
     from ..study.format import read_study
     from ..study.select import read_selection
-    from ..trajectories import atomic_write_text
+    from ..fileio import atomic_write_text
 
     selections = [read_selection(p) for p in args.selection]
     linked = {Path(p).stem for p in args.pages}

@@ -30,12 +30,12 @@ def run(args) -> int:
 
     from ..definitions import TaskDefinition
     from ..errors import InputError
-    from ..stats import format_table
+    from ..fileio import format_table
     from ..stats.runs import density_table, run_table
     from ..study.format import read_study_file
     from ..study.results import load_reconstructions
     from ..study.select import study_success
-    from ..trajectories import atomic_write_text
+    from ..fileio import atomic_write_text
 
     if args.gap < 0:
         raise InputError(f"--gap must be 0 or more, got {args.gap}.")

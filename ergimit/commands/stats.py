@@ -28,10 +28,11 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     from ..errors import InputError
-    from ..stats import compare, format_table, subject_values
+    from ..stats import compare, subject_values
+    from ..fileio import format_table
     from ..stats.robustness import noninferiority
     from ..study.results import read_metrics
-    from ..trajectories import atomic_write_text
+    from ..fileio import atomic_write_text
     from .helpers import validated_subjects
 
     for name, value, high in (("--margin", args.margin, 1.0), ("--alpha", args.alpha, 0.5)):

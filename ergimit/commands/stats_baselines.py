@@ -23,10 +23,10 @@ def run(args) -> int:
     from ..figures.baselines import baselines_figure
     from ..figures.style import savefig
     from ..reports.baselines import baselines_paragraph, means_lines
-    from ..stats import format_table
+    from ..fileio import format_table
     from ..stats.baselines import compare_baselines, method_values
     from ..study.results import read_metrics
-    from ..trajectories import atomic_write_text
+    from ..fileio import atomic_write_text
     from .helpers import validated_subjects
 
     subjects = validated_subjects(args.validated)

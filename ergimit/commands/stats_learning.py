@@ -17,10 +17,10 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     from ..errors import InputError
-    from ..stats import format_table
+    from ..fileio import format_table
     from ..stats.learning import attempt_table, learning
     from ..study.format import read_study
-    from ..trajectories import atomic_write_text
+    from ..fileio import atomic_write_text
     from .helpers import validated_subjects
 
     subjects = validated_subjects(args.validated)

@@ -36,11 +36,12 @@ def check_arguments(args) -> None:
 
 
 def run(args) -> int:
-    from ..stats import compare, format_table, subject_values
+    from ..stats import compare, subject_values
+    from ..fileio import format_table
     from ..stats.power import power_table
     from ..stats.robustness import bootstrap, mixed_model
     from ..study.results import read_metrics
-    from ..trajectories import atomic_write_text
+    from ..fileio import atomic_write_text
     from .helpers import validated_subjects
 
     check_arguments(args)

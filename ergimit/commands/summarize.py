@@ -40,7 +40,7 @@ def run(args) -> int:
 
     from ..errors import InputError
     from ..reports.summary import summary_markdown
-    from ..trajectories import atomic_write_text
+    from ..fileio import atomic_write_text
 
     def table(path):
         return pd.read_csv(path, keep_default_na=False, na_values=[""])

@@ -18,7 +18,7 @@ def add_arguments(parser) -> None:
 def run(args) -> int:
     from ..errors import InputError
     from ..study.validate import validate_study
-    from ..trajectories import atomic_write_text, check_output
+    from ..fileio import atomic_write_text, check_output
 
     if args.tolerance is not None and not args.tolerance >= 0:
         raise InputError(f"--tolerance {args.tolerance:g}: the length tolerance must be a number of seconds >= 0.")

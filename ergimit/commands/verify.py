@@ -20,7 +20,7 @@ def run(args) -> int:
     from pathlib import Path
 
     from ..study import checksums
-    from ..trajectories import atomic_write_text, check_output
+    from ..fileio import atomic_write_text, check_output
 
     results = Path(args.results)
     if args.write:

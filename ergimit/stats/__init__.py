@@ -4,7 +4,7 @@
 across sets (`learning`), power and sensitivity (`power`). scipy and statsmodels compute every distribution."""
 
 from .paired import (COMPARISON_COLUMNS, COMPARISONS, GROUPS, OUTCOMES, TEST_FIELDS, VALUE_COLUMNS, compare,
-                     format_table, holm, paired_test, subject_values)
+                     holm, paired_test, subject_values)
 
 __all__ = ["COMPARISON_COLUMNS", "COMPARISONS", "GROUPS", "OUTCOMES", "TEST_FIELDS", "VALUE_COLUMNS", "compare",
-           "format_table", "holm", "paired_test", "subject_values"]
+           "holm", "paired_test", "subject_values"]

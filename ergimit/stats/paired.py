@@ -15,8 +15,6 @@ distribution.
 
 from __future__ import annotations
 
-import csv
-import io
 import warnings
 
 import numpy as np
@@ -153,17 +151,3 @@ def whole_numbers(frame: pd.DataFrame, columns) -> pd.DataFrame:
         frame[c] = pd.Series([int(v) if np.isfinite(v) else np.nan for v in frame[c]], index=frame.index,
                              dtype=object)
     return frame
-
-
-def format_table(frame: pd.DataFrame) -> str:
-    """CSV text with floats as repr and NaN as an empty cell (same numbers, same bytes)."""
-    def cell(v):
-        if isinstance(v, (float, np.floating)):
-            return repr(float(v)) if np.isfinite(v) else ""
-        return str(v)
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(frame.columns)
-    for row in frame.itertuples(index=False):
-        w.writerow([cell(v) for v in row])
-    return buf.getvalue()

@@ -21,7 +21,8 @@ from scipy.ndimage import median_filter
 
 from ..errors import InputError
 from ..evaluation import first_success, success_time
-from ..trajectories import Trajectory, atomic_write_text, format_rows
+from ..trajectories import Trajectory
+from ..fileio import atomic_write_text, format_rows
 from .format import attempt_trajectory, read_study
 from .import_ros import read_ros_export
 from .simulate import Participant

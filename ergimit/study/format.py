@@ -26,7 +26,8 @@ import numpy as np
 import yaml
 
 from ..errors import InputError
-from ..trajectories import Trajectory, atomic_write_bytes, atomic_write_text, format_rows
+from ..trajectories import Trajectory
+from ..fileio import atomic_write_bytes, atomic_write_text, format_rows
 from ..yamlio import safe_load, yaml_problem  # noqa: F401 (yaml_problem: readers import it from here)
 
 if TYPE_CHECKING:

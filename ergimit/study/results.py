@@ -22,7 +22,8 @@ from ..baselines import BASELINE_SOURCES
 from ..definitions import FeatureSpace, TaskDefinition, upright
 from ..errors import InputError
 from ..evaluation import ergodic_metric_of, success_time
-from ..trajectories import Trajectory, atomic_write_text, read_trajectory
+from ..trajectories import Trajectory, read_trajectory
+from ..fileio import atomic_write_text
 from .select import demo_paths, read_selection
 
 if TYPE_CHECKING:

@@ -30,7 +30,8 @@ from typing import TYPE_CHECKING
 
 from ..errors import InputError
 from ..evaluation import SUCCESS_THETA, SUCCESS_THETA_DOT, inside_success, success_time
-from ..trajectories import atomic_write_text, write_trajectory
+from ..trajectories import write_trajectory
+from ..fileio import atomic_write_text
 
 if TYPE_CHECKING:   # reading a study needs pandas and the plant (numba); reading a selection does not
     from .format import Study, StudyFile
