@@ -11,6 +11,10 @@ statistics -> figures -> per-subject reports and results/summary.md (Kalinowska 
 Rules are thin `python -m ergimit ...` calls; the logic lives in the ergimit package.
 """
 
+from snakemake.utils import min_version
+
+min_version("9.0")
+
 
 configfile: f"{workflow.basedir}/config/config.yaml"
 
@@ -21,7 +25,7 @@ include: "workflow/rules/select.smk"
 include: "workflow/rules/learn.smk"
 include: "workflow/rules/reconstruct.smk"
 include: "workflow/rules/baselines.smk"
-include: "workflow/rules/evaluate.smk"
+include: "workflow/rules/metrics.smk"
 include: "workflow/rules/stats.smk"
 include: "workflow/rules/figures.smk"
 include: "workflow/rules/report.smk"

@@ -1,6 +1,6 @@
 """Benchmark of the simulated study: wall time, peak memory and file sizes.
 
-    python benchmarks/bench_simulate.py [--seed 1] [--workers 2]
+    python benchmarks/bench_simulate.py [--seed 1] [--jobs 2]
 
 Prints the closed loop alone (24 participants x 90 attempts x 1800 steps, in memory), the whole
 `write_simulated_study` (simulation, CSV formatting, gzip, files) with the given worker count, the
@@ -36,7 +36,7 @@ def size_mb(folder: Path, pattern: str = "*") -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--jobs", type=int, default=2)
     args = parser.parse_args()
     plant = load_plant()
 
@@ -53,10 +53,10 @@ def main() -> None:
     out = Path(tempfile.mkdtemp(prefix="bench_simulate_"))
     try:
         start = time.perf_counter()
-        write_simulated_study(out / "study", args.seed, workers=args.workers)
+        write_simulated_study(out / "study", args.seed, workers=args.jobs)
         wall = time.perf_counter() - start
         me, child = peak_mb()
-        print(f"write_simulated_study (24 x 3 x 30 x 30 s, {args.workers} worker(s)): {wall:.1f} s wall, "
+        print(f"write_simulated_study (24 x 3 x 30 x 30 s, {args.jobs} worker(s)): {wall:.1f} s wall, "
               f"peak RSS {me:.0f} MB (main), {child:.0f} MB (largest worker)")
         trials = out / "study" / "trials"
         print(f"  trials/*.csv.gz: {size_mb(trials):.1f} MB in {len(list(trials.iterdir()))} files; "

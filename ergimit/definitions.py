@@ -73,6 +73,7 @@ def space_problem(names, lo, hi, periodic, K) -> str | None:
 
 THETA_DOT_MAX = 15.0  # rad/s, half-width of the cart-pole's theta_dot box
 CARTPOLE_K = 10       # highest basis order per dimension (121 terms)
+NEGATIVE_WEIGHT = 0.5  # gamma in phi = (P - gamma N) / (1 - gamma), the paper's
 
 
 def cartpole_features(theta_dot_max: float | None = None, K: int | None = None) -> FeatureSpace:
@@ -212,7 +213,7 @@ def _describe(demos, label, weights):
 
 
 def learn(space: FeatureSpace, positives=(), negatives=(), uniform: bool = False,
-          negative_weight: float = 0.5, weights=None) -> TaskDefinition:
+          negative_weight: float = NEGATIVE_WEIGHT, weights=None) -> TaskDefinition:
     """A task definition from positive and negative demonstrations (see the module's normalisation).
 
     posonly: positives only; negonly: negatives with `uniform=True`; posneg: both. With explicit

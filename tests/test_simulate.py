@@ -180,7 +180,7 @@ def test_cli_rejects_bad_arguments_in_one_sentence(tmp_path, capsys):
 
 def test_cli_writes_a_study_and_an_expert_study(tmp_path):
     assert main(["simulate-study", "--out", str(tmp_path / "s"), "--seed", "2", "--subjects", "2", "--sets", "1",
-                 "--attempts", "2", "--duration", "3", "--format", "csv", "--workers", "1"]) == 0
+                 "--attempts", "2", "--duration", "3", "--format", "csv", "--jobs", "1"]) == 0
     assert validate_study(tmp_path / "s").ok
     assert (tmp_path / "s" / "trials" / "S02.csv").is_file()
     assert main(["simulate-expert", "--out", str(tmp_path / "e"), "--seed", "2"]) == 0

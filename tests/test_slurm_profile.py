@@ -68,8 +68,8 @@ def test_default_profile_is_local_and_does_not_override_the_cluster_profile():
 
 
 def test_resource_template_names_the_pipeline_rules():
-    assert resource_rule_names() >= {"simulate_study", "validate_study", "select_demos", "learn", "reconstruct",
-                                     "evaluate", "stats", "figures", "report"}
+    assert resource_rule_names() >= {"simulate_study", "validate_study", "select_demos", "learn_subject",
+                                     "reconstruct_subject", "metrics", "stats", "figures", "report"}
 
 
 def test_set_resources_names_are_rules_of_the_snakefile(tmp_path):

@@ -4,7 +4,7 @@ import pandas as pd
 import pytest
 
 from ergimit.errors import InputError
-from ergimit.sweep import read_sweep_table
+from ergimit.study.sweep import read_sweep_table
 from small_pipeline import small_args, small_run, snakemake
 
 

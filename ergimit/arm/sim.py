@@ -225,10 +225,6 @@ class ArmSim:
         return np.array(p.getLinkState(self.robot, EE_LINK, computeForwardKinematics=True,
                                        physicsClientId=self._cid)[4])
 
-    def joint_positions(self) -> np.ndarray:
-        """Measured positions of the 7 arm joints and the 2 fingers."""
-        return np.array([s[0] for s in p.getJointStates(self.robot, self._joints, physicsClientId=self._cid)])
-
     def in_contact(self) -> bool:
         """Whether any link of the arm touches the obstacle after the last physics step.
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from .helpers import add_paths_relative_to, recorded_path
+
 
 def add_arguments(parser) -> None:
     parser.add_argument("study", metavar="STUDY_DIR", help="a simulated study folder (from simulate-study)")
@@ -10,12 +12,14 @@ def add_arguments(parser) -> None:
                              "(default: the committed summary ergimit/data/real_operator_summary.csv)")
     parser.add_argument("--out", required=True, metavar="DIR",
                         help="where calibration.md, calibration.json, calibration_attempts.csv and the figures go")
+    add_paths_relative_to(parser)
 
 
 def run(args) -> int:
     from ..study.calibration import calibration_report
 
-    report = calibration_report(args.study, args.out, real=args.real)
+    report = calibration_report(args.study, args.out, real=args.real,
+                                shown_as=recorded_path(args.study, args.paths_relative_to))
     met = sum(r["met"] for r in report["targets"])
     print(f"{args.out}/calibration.md: {met} of {len(report['targets'])} calibration targets met.")
     for r in report["targets"]:

@@ -56,15 +56,18 @@ def _same_file(positives, negatives):
 
 
 def add_arguments(p):
+    from ..definitions import CARTPOLE_K, NEGATIVE_WEIGHT, THETA_DOT_MAX
+    from .helpers import add_paths_relative_to
+
     p.add_argument("positives", nargs="*", metavar="POS.csv",
                    help="positive demonstrations (trajectory CSV, or gzip-compressed CSV)")
     p.add_argument("--negative", action="append", default=[], metavar="NEG.csv",
                    help="a negative demonstration; repeat the option for each file")
     p.add_argument("--uniform", action="store_true", help="add the uniform distribution (negonly)")
-    p.add_argument("--negative-weight", type=float, default=0.5, metavar="GAMMA",
+    p.add_argument("--negative-weight", type=float, default=NEGATIVE_WEIGHT, metavar="GAMMA",
                    help="gamma in (P - gamma N)/(1 - gamma), 0 <= gamma < 1")
-    p.add_argument("--K", type=int, default=10, help="highest basis order per dimension (>= 1)")
-    p.add_argument("--theta-dot-max", type=float, default=15.0, metavar="RAD_S",
+    p.add_argument("--K", type=int, default=CARTPOLE_K, help="highest basis order per dimension (>= 1)")
+    p.add_argument("--theta-dot-max", type=float, default=THETA_DOT_MAX, metavar="RAD_S",
                    help="theta_dot half-width of the feature box (rad/s, > 0)")
     p.add_argument("--plant", default=None, metavar="PLANT.yaml|STUDY",
                    help="the plant the demos were recorded on (a plant YAML, a study folder or its study.yaml; "
@@ -75,6 +78,7 @@ def add_arguments(p):
     p.add_argument("--box", action="append", default=[], metavar="NAME=LO:HI",
                    help="the box of one feature (repeatable; overrides the system's)")
     p.add_argument("--out", required=True, metavar="TASK.json", help="task definition file to write")
+    add_paths_relative_to(p)
 
 
 def run(args) -> int:
@@ -116,12 +120,14 @@ def run(args) -> int:
     if same:
         raise InputError(f"{same[1]}: the same file as the positive {same[0]}; a demonstration is either what to do "
                          f"or what not to do.")
-    from .helpers import recorded_plant_of
+    from .helpers import recorded_path, recorded_plant_of
 
     recorded = recorded_plant_of(args.plant)
     check_output(args.out, inputs=[*args.positives, *args.negative])
     pos = [read(f) for f in args.positives]
     neg = [read(f) for f in args.negative]
+    for demo, path in zip(pos + neg, [*args.positives, *args.negative]):
+        demo.source = recorded_path(path, args.paths_relative_to)   # the definition records its demos' paths
     check_size(args.K, [len(d.t) for d in pos + neg])
     definition = learn(space, pos, neg, uniform=args.uniform, negative_weight=args.negative_weight)
     if recorded is not None:

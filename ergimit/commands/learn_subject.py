@@ -8,18 +8,23 @@ DIR/<definition>.json, the same bytes as `learn` writes for the same demos.
 
 from __future__ import annotations
 
+from .helpers import add_paths_relative_to
+
 
 def add_arguments(p) -> None:
+    from ..definitions import CARTPOLE_K, NEGATIVE_WEIGHT, THETA_DOT_MAX
+
     p.add_argument("selection", metavar="SELECTION.csv", help="the subject's selection table (ergimit select)")
     p.add_argument("--definitions", nargs="+", default=None, metavar="NAME",
                    help="definitions to learn (default: every one the selection allows)")
-    p.add_argument("--negative-weight", type=float, default=0.5, help="gamma in (P - gamma N)/(1 - gamma)")
-    p.add_argument("--K", type=int, default=None, help="highest basis order per dimension (default 10)")
-    p.add_argument("--theta-dot-max", type=float, default=None, help="theta_dot half-width of the box (rad/s)")
+    p.add_argument("--negative-weight", type=float, default=NEGATIVE_WEIGHT, help="gamma in (P - gamma N)/(1 - gamma)")
+    p.add_argument("--K", type=int, default=CARTPOLE_K, help="highest basis order per dimension")
+    p.add_argument("--theta-dot-max", type=float, default=THETA_DOT_MAX, help="theta_dot half-width of the box (rad/s)")
     p.add_argument("--plant", default=None, metavar="PLANT.yaml|STUDY",
                    help="the plant the demos were recorded on (a plant YAML, a study folder or its study.yaml); "
                         "recorded in the definition, where reconstruct takes it from")
     p.add_argument("--out-dir", required=True, metavar="DIR", help="folder for <definition>.json")
+    add_paths_relative_to(p)
 
 
 def run(args) -> int:
@@ -29,6 +34,7 @@ def run(args) -> int:
     from ..errors import InputError
     from ..study.select import EXPERT, EXPERT_DEFINITIONS, SUBJECT_DEFINITIONS, demo_paths, read_selection
     from ..trajectories import read_trajectory
+    from .helpers import recorded_path, recorded_plant_of
 
     selection = read_selection(args.selection)
     plan = EXPERT_DEFINITIONS if selection.subject == EXPERT else SUBJECT_DEFINITIONS
@@ -41,10 +47,12 @@ def run(args) -> int:
         if allowed[name] is not None:
             raise InputError(f"{args.selection}: {selection.subject} cannot learn {name}: {allowed[name]}.")
     space = cartpole_features(args.theta_dot_max, args.K)
-    from .helpers import recorded_plant_of
     plant = recorded_plant_of(args.plant)
     demos = {role: [read_trajectory(p) for p in demo_paths(args.selection, role)]
              for role in {r for name in names for r in plan[name]}}
+    for role, trajectories in demos.items():      # the definitions record their demos' paths
+        for demo, path in zip(trajectories, demo_paths(args.selection, role)):
+            demo.source = recorded_path(path, args.paths_relative_to)
     out = Path(args.out_dir)
     out.mkdir(parents=True, exist_ok=True)
     for name in names:

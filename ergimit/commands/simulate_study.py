@@ -13,7 +13,7 @@ def add_arguments(parser) -> None:
     parser.add_argument("--duration", type=float, default=30.0, metavar="S", help="attempt length in s")
     parser.add_argument("--format", choices=("csv.gz", "csv"), default="csv.gz",
                         help="trial files: gzip-compressed (~78 MB for the full study) or plain CSV")
-    parser.add_argument("--workers", type=int, default=2, metavar="N",
+    parser.add_argument("--jobs", type=int, default=2, metavar="N",
                         help="processes simulating participants in parallel (same bytes for any N)")
 
 
@@ -22,7 +22,7 @@ def run(args) -> int:
     from ..study.format import DEFAULT_PROTOCOL
     from ..study.simulate import write_simulated_study
 
-    for name in ("subjects", "sets", "attempts", "workers"):
+    for name in ("subjects", "sets", "attempts", "jobs"):
         if getattr(args, name) < 1:
             raise InputError(f"--{name} {getattr(args, name)}: must be at least 1.")
     if not args.duration * 60.0 >= 2:
@@ -30,7 +30,7 @@ def run(args) -> int:
     protocol = {**DEFAULT_PROTOCOL, "sets": args.sets, "attempts_per_set": args.attempts,
                 "attempt_length": float(args.duration)}
     participants = write_simulated_study(args.out, args.seed, n_subjects=args.subjects, protocol=protocol,
-                                         suffix=f".{args.format}", workers=args.workers)
+                                         suffix=f".{args.format}", workers=args.jobs)
     print(f"{args.out}: simulated study of {len(participants)} participants, {args.sets} x {args.attempts} "
           f"attempts of {args.duration:g} s (seed {args.seed}).")
     return 0

@@ -9,7 +9,7 @@ def add_arguments(p) -> None:
 
 
 def run(args) -> int:
-    from ..sweep import read_sweep_table, summarize_sweep, sweep_figure, write_summary
+    from ..study.sweep import read_sweep_table, summarize_sweep, sweep_figure, write_summary
 
     summary = summarize_sweep(read_sweep_table(args.table), args.metrics)
     write_summary(summary, args.out_csv)

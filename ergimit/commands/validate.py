@@ -5,6 +5,8 @@ from __future__ import annotations
 import json
 import sys
 
+from .helpers import add_paths_relative_to, recorded_path
+
 
 def add_arguments(parser) -> None:
     parser.add_argument("folder", metavar="DIR", help="study folder (study.yaml, participants.csv, trials/)")
@@ -13,6 +15,7 @@ def add_arguments(parser) -> None:
                              "default: length_tolerance of study.yaml")
     parser.add_argument("--summary", default=None, metavar="OUT.json",
                         help="on success, write a machine-readable summary here (the pipeline's validated marker)")
+    add_paths_relative_to(parser)
 
 
 def run(args) -> int:
@@ -25,6 +28,8 @@ def run(args) -> int:
     if args.summary:
         check_output(args.summary, "--summary")
     report = validate_study(args.folder, tolerance=args.tolerance)
+    if args.paths_relative_to is not None:
+        report = report.shown_as(recorded_path(report.folder, args.paths_relative_to))
     for message in report.warnings:
         print(f"ergimit validate: warning: {message}", file=sys.stderr)
     for message in report.errors:

@@ -279,8 +279,10 @@ def study_skill(study) -> pd.Series:
 # ---------------------------------------------------------------------------------------------
 
 
-def calibration_report(study_dir: str | Path, out_dir: str | Path, real: str | Path | None = None) -> dict:
-    """Measure a simulated study against the targets; write calibration.md/.json, attempts.csv, figures."""
+def calibration_report(study_dir: str | Path, out_dir: str | Path, real: str | Path | None = None,
+                       shown_as: str | None = None) -> dict:
+    """Measure a simulated study against the targets; write calibration.md/.json, attempts.csv, figures. The
+    report names the study `shown_as` (default: `study_dir` as given)."""
     study = read_study(study_dir)
     out = Path(out_dir)
     table = attempt_table((s, st, a, attempt_trajectory(rows)) for s, st, a, rows in study.iter_attempts())
@@ -296,7 +298,7 @@ def calibration_report(study_dir: str | Path, out_dir: str | Path, real: str | P
                                             out / "calibration_learning"),
                "skilled": _skilled_figure(skilled, reference, results, out / "calibration_skilled")}
     _write_attempts(table, out / "calibration_attempts.csv")
-    report = {"study": str(study_dir), "study_name": study.name, "real": real_name, "stats": stats,
+    report = {"study": str(study_dir) if shown_as is None else shown_as, "study_name": study.name, "real": real_name, "stats": stats,
               "targets": results, "figures": {k: v.name for k, v in figures.items()}}
     atomic_write_text(out / "calibration.json", json.dumps(report, indent=1, default=float) + "\n")
     atomic_write_text(out / "calibration.md", _markdown(report))

@@ -68,6 +68,14 @@ class ValidationReport:
         return (f"{self.folder}: study {self.name!r} is valid: {len(self.files)} subjects, "
                 f"{self.attempts} attempts, {self.rows} rows.")
 
+    def shown_as(self, folder: str) -> "ValidationReport":
+        """The report with its study folder written as `folder`, in the summary and in every message."""
+        from dataclasses import replace
+
+        old = self.folder
+        return replace(self, folder=folder, errors=[m.replace(old, folder) for m in self.errors],
+                       warnings=[m.replace(old, folder) for m in self.warnings])
+
     def summary(self) -> dict:
         """Machine-readable summary (the pipeline's 'validated' marker); no timestamps, so reproducible."""
         return {"folder": self.folder, "name": self.name, "valid": self.ok, "subjects": self.subjects,

@@ -35,12 +35,11 @@ set-resources:
   calibrate:       {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   select_demos:    {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   learn_subject:   {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
-  learn:           {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
-  reconstruct:     {runtime: 15, mem_mb: 1000, cpus_per_task: 1}
-  reconstruct_replicate: {runtime: 15, mem_mb: 1000, cpus_per_task: 1}   # as reconstruct, other seeds
-  evaluate:        {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
-  evaluate_replicate: {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
-  baselines:       {runtime: 15, mem_mb: 1000, cpus_per_task: 1}   # 14 s CPU, 175 MB (small: 3 baselines x 2 seeds x 15 s)
+  reconstruct_subject: {runtime: 15, mem_mb: 1000, cpus_per_task: 1}
+  reconstruct_subject_replicate: {runtime: 15, mem_mb: 1000, cpus_per_task: 1}   # as reconstruct_subject, other seeds
+  metrics:         {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
+  metrics_replicate: {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
+  baselines_subject: {runtime: 15, mem_mb: 1000, cpus_per_task: 1}   # 14 s CPU, 175 MB (small: 3 baselines x 2 seeds x 15 s)
   stats_baselines: {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   stats:           {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
   stats_replicate: {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
@@ -60,6 +59,6 @@ set-resources:
   arm_baselines_table: {runtime: 5, mem_mb: 1000, cpus_per_task: 1}
   arm_figures:     {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
   sweep_learn:       {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}
-  sweep_reconstruct: {runtime: 15, mem_mb: 1000, cpus_per_task: 1}
-  sweep_evaluate:    {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
+  sweep_reconstruct_subject: {runtime: 15, mem_mb: 1000, cpus_per_task: 1}
+  sweep_metrics:     {runtime: 10, mem_mb: 2000, cpus_per_task: 1}
   sweep_summary:     {runtime: 5,  mem_mb: 1000, cpus_per_task: 1}

@@ -8,7 +8,7 @@ import json
 import shlex
 
 
-rule baselines:
+rule baselines_subject:
     input:
         table=f"{R}/selection/{{subject}}/selection.csv",
         demos=f"{R}/selection/{{subject}}/demos",
@@ -20,7 +20,7 @@ rule baselines:
         duration=config["reconstruction"]["duration"],
         sac=sac_arguments(),
     log:
-        f"{LOGS}/baselines/{{subject}}.log",
+        f"{LOGS}/baselines_subject/{{subject}}.log",
     conda:
         ENV
     shell:

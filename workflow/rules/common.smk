@@ -2,7 +2,7 @@
 the plan read from the select_demos checkpoint: a subject's task definitions once its demonstrations are
 selected (a subject short of demos gets fewer definitions, never a failed job)."""
 
-import os
+import shlex
 from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
@@ -40,6 +40,9 @@ def check_config():
 check_config()
 
 R = config["results_dir"].rstrip("/")
+# Commands whose outputs record paths (validation summary, definitions' demo sources, calibration report) write
+# those inside the results folder relative to it, so that the results are byte-identical wherever they are.
+RELATIVE_TO_RESULTS = f"--paths-relative-to {shlex.quote(R)}"
 LOGS = f"{R}/logs"
 ENV = "../envs/ergimit.yaml"
 SEEDS = config["reconstruction"]["seeds"]
@@ -56,20 +59,6 @@ for key in ("raw_dir", "expert_dir"):
 
 # study -> its folder: given by the config, or simulated into the results (rules simulate_*)
 STUDY = {"study": config["raw_dir"] or f"{R}/raw/simulated", "expert": config["expert_dir"] or f"{R}/raw/expert"}
-
-
-def from_results(path):
-    """`path` as seen from the results folder. Rules whose outputs record paths (validation summary,
-    definitions' demo sources, calibration report) run there, so that a path inside the results is written
-    relative to it and the results are byte-identical wherever they are written; a path outside (a user's
-    study) is written absolute."""
-    path, root = os.path.abspath(path), results_folder(None)
-    return os.path.relpath(path, root) if path == root or path.startswith(root + os.sep) else path
-
-
-def results_folder(wildcards):
-    """The results folder, absolute: where the rules of `from_results` run."""
-    return os.path.abspath(R)
 
 
 def study_of(subject):
@@ -115,6 +104,11 @@ def definitions(subject):
     return read_selection(checkpoints.select_demos.get(subject=subject).output.table).learnable()
 
 
+def definitions_dirs(subject):
+    """[the subject's definitions folder (rule learn_subject)], or [] if its selection allows no definition."""
+    return [f"{R}/definitions/{subject}"] if definitions(subject) else []
+
+
 def replicate_dirs(subject):
     """[the subject's replicate reconstruction folder], or [] without a definition or without a replicate."""
     return [f"{R}/replicate/reconstructions/{subject}"] if REPLICATE_SEEDS and definitions(subject) else []
@@ -150,12 +144,6 @@ def learn_arguments(wildcards, input):
         if "positive" not in roles:
             args.append("--uniform")
     return " ".join(args)
-
-
-def learn_arguments_from_results(wildcards, input):
-    """`learn_arguments` with the demos' paths as seen from the results folder (see `from_results`)."""
-    return " ".join(arg if arg.startswith("--") else from_results(arg)
-                    for arg in learn_arguments(wildcards, input).split(" ") if arg)
 
 
 def study_selection_rule():
@@ -249,7 +237,7 @@ def read_sweep():
 
     from ergimit.control.sac import SACConfig
     from ergimit.errors import InputError
-    from ergimit.sweep import complete_table, read_sweep_table
+    from ergimit.study.sweep import complete_table, read_sweep_table
 
     sac = {**SACConfig().to_dict(), **config["reconstruction"]["sac"]}
     defaults = {"K": config["features"]["K"], "horizon": sac["horizon"], "q": sac["q"],

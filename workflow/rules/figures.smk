@@ -4,10 +4,10 @@
 rule figures:
     input:
         example_selection=[selection_table(s) for s in SUBJECTS],
-        example_definitions=lambda wildcards: [f for s in SUBJECTS for f in definition_files(s)],
+        example_definitions=lambda wildcards: [d for s in SUBJECTS for d in definitions_dirs(s)],
         example_reconstructions=lambda wildcards: [d for s in SUBJECTS for d in reconstruction_dirs(s)],
         study=STUDY["study"],
-        expert_definition=f"{R}/definitions/{EXPERT}/expert.json",
+        expert_definitions=f"{R}/definitions/{EXPERT}",
         expert_reconstructions=f"{R}/reconstructions/{EXPERT}",
         metrics=f"{R}/metrics.csv",
         values=f"{R}/stats/subjects.csv",
@@ -19,6 +19,8 @@ rule figures:
         pdfs=multiext(f"{R}/figures/fig", "2.pdf", "3.pdf", "4.pdf"),
         example=f"{R}/figures/fig3.json",
     params:
+        example_definitions=lambda wildcards: [f for s in SUBJECTS for f in definition_files(s)],
+        expert_definition=f"{R}/definitions/{EXPERT}/expert.json",
         rule=config["figures"]["example_subject_rule"],
         target=config["figures"]["example_demo_success_s"],
         subject=config["figures"]["example_subject"],
@@ -27,9 +29,9 @@ rule figures:
     conda:
         ENV
     shell:
-        "python -m ergimit figures --study {input.study} --expert-definition {input.expert_definition}"
+        "python -m ergimit figures --study {input.study} --expert-definition {params.expert_definition}"
         " --expert-reconstructions {input.expert_reconstructions} --example-selection {input.example_selection}"
-        " --example-definitions {input.example_definitions} --example-reconstructions {input.example_reconstructions}"
+        " --example-definitions {params.example_definitions} --example-reconstructions {input.example_reconstructions}"
         " --example-rule {params.rule} --example-demo-success {params.target} --example-subject {params.subject}"
         " --metrics {input.metrics} --values {input.values} --comparisons {input.comparisons}"
         " --out {output.fig2} {output.fig3} {output.fig4} --out-example {output.example} > {log} 2>&1"
@@ -39,7 +41,7 @@ rule subject_figures:
     input:
         selection=f"{R}/selection/{{subject}}/selection.csv",
         demos=f"{R}/selection/{{subject}}/demos",
-        definitions=lambda wildcards: definition_files(wildcards.subject),
+        definitions=lambda wildcards: definitions_dirs(wildcards.subject),
         reconstructions=lambda wildcards: reconstruction_dirs(wildcards.subject),
         study=study_dir,
     output:
@@ -49,6 +51,7 @@ rule subject_figures:
                            caption="../report/subject_definitions.rst", category="Subjects", subcategory="{subject}"),
         pdfs=multiext(f"{R}/figures/subjects/{{subject}}_", "demos.pdf", "definitions.pdf"),
     params:
+        definitions=lambda wildcards: definition_files(wildcards.subject),
         theta_dot_max=config["features"]["theta_dot_max"],
     log:
         f"{LOGS}/subject_figures/{{subject}}.log",
@@ -56,5 +59,5 @@ rule subject_figures:
         ENV
     shell:
         "python -m ergimit subject-figures --study {input.study} --selection {input.selection}"
-        " --definitions {input.definitions} --reconstructions {input.reconstructions} --theta-dot-max {params.theta_dot_max}"
+        " --definitions {params.definitions} --reconstructions {input.reconstructions} --theta-dot-max {params.theta_dot_max}"
         " --out-demos {output.demos} --out-definitions {output.definitions} > {log} 2>&1"

@@ -1,63 +1,25 @@
-"""Task definitions per subject (posonly, negonly, posneg) and the expert's.
-
-A subject whose selection allows all three definitions learns them in one job (`ergimit learn-subject`:
-one interpreter start instead of three). Snakemake tries rule learn_subject first (ruleorder); for a
-subject short of demos (and the expert) its input names a file no rule makes, so Snakemake falls back to
-rule learn, one definition a job. Both write the same bytes for the same demos."""
-
-import os
-
-
-ruleorder: learn_subject > learn
+"""Task definitions: one job a subject (`ergimit learn-subject`: one interpreter start, not one a definition)
+learns every definition its selection allows (posonly, negonly, posneg; the expert's: expert) into
+definitions/<subject>/<definition>.json. The select_demos checkpoint decides which: a subject short of demos
+gets fewer definitions, and the rules that read them list the files its selection.csv allows."""
 
 
 rule learn_subject:
     input:
-        # selection.csv if it allows every subject definition, else a file no rule makes (falls back to learn)
-        table=lambda wildcards: selection_table(wildcards.subject) + (
-            "" if definitions(wildcards.subject) == list(SUBJECT_DEFINITIONS) else ".short-of-demos"),
-        demos=f"{R}/selection/{{subject}}/demos",
-    output:
-        [f"{R}/definitions/{{subject}}/{d}.json" for d in SUBJECT_DEFINITIONS],
-    params:
-        results=results_folder,
-        table=lambda wildcards, input: from_results(input.table),
-        definitions=" ".join(SUBJECT_DEFINITIONS),
-        out=lambda wildcards, output: from_results(os.path.dirname(output[0])),
-        weight=config["learning"]["negative_weight"],
-        features=FEATURES,
-        plant=lambda wildcards: os.path.abspath(study_dir(wildcards)),
-    log:
-        f"{LOGS}/learn/{{subject}}.log",
-    conda:
-        ENV
-    shell:
-        # from the results folder, as rule learn: the definitions record their demos' paths relative to it
-        "(cd {params.results:q} && python -m ergimit learn-subject {params.table} --definitions {params.definitions}"
-        " --negative-weight {params.weight} {params.features} --plant {params.plant:q} --out-dir {params.out})"
-        " > {log} 2>&1"
-
-
-rule learn:
-    input:
         table=f"{R}/selection/{{subject}}/selection.csv",
         demos=f"{R}/selection/{{subject}}/demos",
+        study=study_dir,
     output:
-        f"{R}/definitions/{{subject}}/{{definition}}.json",
-    wildcard_constraints:
-        definition="posonly|negonly|posneg|expert",
+        directory(f"{R}/definitions/{{subject}}"),
     params:
-        results=results_folder,
-        demos=learn_arguments_from_results,
         weight=config["learning"]["negative_weight"],
         features=FEATURES,
-        out=lambda wildcards, output: from_results(output[0]),
-        plant=lambda wildcards: os.path.abspath(study_dir(wildcards)),
+        relative=RELATIVE_TO_RESULTS,
     log:
-        f"{LOGS}/learn/{{subject}}_{{definition}}.log",
+        f"{LOGS}/learn_subject/{{subject}}.log",
     conda:
         ENV
     shell:
-        # from the results folder: the definition records its demos' paths relative to it
-        "(cd {params.results:q} && python -m ergimit learn {params.demos} --negative-weight {params.weight}"
-        " {params.features} --plant {params.plant:q} --out {params.out}) > {log} 2>&1"
+        # the definitions record their demos' paths relative to the results folder
+        "python -m ergimit learn-subject {input.table} --negative-weight {params.weight} {params.features}"
+        " --plant {input.study:q} {params.relative} --out-dir {output} > {log} 2>&1"

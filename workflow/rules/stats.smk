@@ -41,13 +41,14 @@ use rule stats as stats_replicate with:
 
 rule run_stats:
     input:
-        definitions=lambda wildcards: [f for s in ALL_SUBJECTS for f in definition_files(s)],
+        definitions=lambda wildcards: [d for s in ALL_SUBJECTS for d in definitions_dirs(s)],
         reconstructions=lambda wildcards: [d for s in ALL_SUBJECTS for d in reconstruction_dirs(s)],
         study=STUDY["study"],
     output:
         runs=report(f"{R}/stats/runs.csv", caption="../report/stats.rst", category="2. Statistics"),
         densities=report(f"{R}/stats/densities.csv", caption="../report/stats.rst", category="2. Statistics"),
     params:
+        definitions=lambda wildcards: [f for s in ALL_SUBJECTS for f in definition_files(s)],
         gap=GAP,
         theta_dot_max=config["features"]["theta_dot_max"],
     log:
@@ -55,7 +56,7 @@ rule run_stats:
     conda:
         ENV
     shell:
-        "python -m ergimit run-stats --definitions {input.definitions} --reconstructions {input.reconstructions}"
+        "python -m ergimit run-stats --definitions {params.definitions} --reconstructions {input.reconstructions}"
         " --study {input.study} --gap {params.gap} --theta-dot-max {params.theta_dot_max}"
         " --out-runs {output.runs} --out-densities {output.densities} > {log} 2>&1"
 

@@ -15,7 +15,7 @@ rule simulate_study:
     shell:
         "python -m ergimit simulate-study --out {output} --seed {params.sim[seed]} --subjects {params.sim[subjects]}"
         " --sets {params.sim[sets]} --attempts {params.sim[attempts]} --duration {params.sim[duration]}"
-        " --workers {threads}"
+        " --jobs {threads}"
         " > {log} 2>&1"
 
 
@@ -42,16 +42,14 @@ if config["raw_dir"] is None:
             report(directory(f"{R}/calibration"), patterns=["{name}.png"], caption="../report/calibration.rst",
                    category="3. Calibration"),
         params:
-            results=results_folder,
-            study=lambda wildcards, input: from_results(input.study),
-            out=lambda wildcards, output: from_results(output[0]),
+            relative=RELATIVE_TO_RESULTS,
         log:
             f"{LOGS}/calibrate.log",
         conda:
             ENV
         shell:
-            # from the results folder: the report names the study relative to it
-            "(cd {params.results:q} && python -m ergimit calibrate {params.study} --out {params.out}) > {log} 2>&1"
+            # the report names the study relative to the results folder
+            "python -m ergimit calibrate {input.study:q} {params.relative} --out {output:q} > {log} 2>&1"
 
 
 rule validate_study:
@@ -62,15 +60,13 @@ rule validate_study:
     wildcard_constraints:
         study="study|expert",
     params:
-        results=results_folder,
-        study=lambda wildcards, input: from_results(input[0]),
-        summary=lambda wildcards, output: from_results(output[0]),
+        relative=RELATIVE_TO_RESULTS,
     log:
         f"{LOGS}/validate_study/{{study}}.log",
     conda:
         ENV
     shell:
-        # from the results folder (the summary names the study relative to it); on a bad study, show the
-        # validator's messages on the console, not only in the log
-        "(cd {params.results:q} && python -m ergimit validate {params.study} --summary {params.summary}) > {log} 2>&1"
+        # the summary names the study relative to the results folder; on a bad study, show the validator's
+        # messages on the console, not only in the log
+        "python -m ergimit validate {input:q} {params.relative} --summary {output:q} > {log} 2>&1"
         " || (cat {log} >&2; exit 1)"

@@ -25,7 +25,7 @@ if SWEEP is not None:
             "python -m ergimit learn {params.demos} --negative-weight {wildcards.negative_weight}"
             " --K {wildcards.K} --theta-dot-max {params.theta_dot_max} --out {output} > {log} 2>&1"
 
-    rule sweep_reconstruct:
+    rule sweep_reconstruct_subject:
         input:
             definitions=lambda wildcards: sweep_definition_files(wildcards),
             table=f"{R}/selection/{{subject}}/selection.csv",
@@ -37,14 +37,14 @@ if SWEEP is not None:
             duration=config["reconstruction"]["duration"],
             sac=sweep_sac_arguments,
         log:
-            f"{LOGS}/sweep/{SWEEP.wildcard_pattern}/reconstruct_{{subject}}.log",
+            f"{LOGS}/sweep/{SWEEP.wildcard_pattern}/reconstruct_subject_{{subject}}.log",
         conda:
             ENV
         shell:
             "python -m ergimit reconstruct-subject {input.definitions} --plant {input.study} --seeds {params.seeds}"
             " --duration {params.duration} {params.sac} --out {output} > {log} 2>&1"
 
-    rule sweep_evaluate:
+    rule sweep_metrics:
         input:
             tables=[selection_table(s) for s in SWEEP_SUBJECTS],
             reconstructions=lambda wildcards: sweep_reconstruction_dirs(wildcards),
@@ -54,7 +54,7 @@ if SWEEP is not None:
         params:
             features=FEATURES,
         log:
-            f"{LOGS}/sweep/{SWEEP.wildcard_pattern}/evaluate.log",
+            f"{LOGS}/sweep/{SWEEP.wildcard_pattern}/metrics.log",
         conda:
             ENV
         shell:

@@ -1,7 +1,7 @@
 """Both outcomes of every demonstration, reconstruction and baseline run: results/metrics.csv (the results contract)."""
 
 
-rule evaluate:
+rule metrics:
     input:
         tables=[selection_table(s) for s in ALL_SUBJECTS],
         demos=[f"{R}/selection/{s}/demos" for s in ALL_SUBJECTS],
@@ -13,7 +13,7 @@ rule evaluate:
     params:
         features=FEATURES,
     log:
-        f"{LOGS}/evaluate.log",
+        f"{LOGS}/metrics.log",
     conda:
         ENV
     shell:
@@ -21,7 +21,7 @@ rule evaluate:
         " --baselines {input.baselines} --study {input.study} {params.features} --out {output} > {log} 2>&1"
 
 
-use rule evaluate as evaluate_replicate with:
+use rule metrics as metrics_replicate with:
     input:
         tables=[selection_table(s) for s in ALL_SUBJECTS],
         demos=[f"{R}/selection/{s}/demos" for s in ALL_SUBJECTS],
@@ -31,4 +31,4 @@ use rule evaluate as evaluate_replicate with:
     output:
         f"{R}/replicate/metrics.csv",
     log:
-        f"{LOGS}/evaluate_replicate.log",
+        f"{LOGS}/metrics_replicate.log",

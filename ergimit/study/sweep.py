@@ -14,10 +14,10 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from .errors import InputError
-from .stats import OUTCOMES, subject_values
-from .study.results import read_metrics
-from .fileio import atomic_write_text
+from ..errors import InputError
+from ..stats import OUTCOMES, subject_values
+from .results import read_metrics
+from ..fileio import atomic_write_text
 
 PARAMETERS = {"K": int, "horizon": float, "q": float, "negative_weight": float}
 GROUPS = ("demos", "posonly", "negonly", "posneg")
@@ -88,7 +88,7 @@ def write_summary(summary: pd.DataFrame, path: str | Path) -> None:
 
 def sweep_figure(summary: pd.DataFrame, path: str | Path) -> None:
     """One column per swept parameter (others at the baseline), success time and metric in rows."""
-    from .figures.style import COLORS, savefig, use_style
+    from ..figures.style import COLORS, savefig, use_style
 
     plt = use_style()
     params = [c for c in PARAMETERS if c in summary.columns]
