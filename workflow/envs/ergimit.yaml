@@ -1,6 +1,7 @@
-# Conda environment of every rule (used only with --software-deployment-method conda); mirrors
-# environment.txt, the pinned requirements. The rules run `python -m ergimit`, so ergimit must be
-# importable in it too: with conda, run from the checkout with PYTHONPATH=$PWD (or pip install -e .).
+# Conda environment of every rule (used only with --software-deployment-method conda): the pinned
+# requirements of environment.txt, and ergimit itself from this checkout (`-e ../..`: pip resolves the
+# path from this file's folder, workflow/envs), so that the rules' `python -m ergimit` runs the
+# checkout's code.
 channels:
   - conda-forge
   - nodefaults
@@ -18,3 +19,4 @@ dependencies:
       - PyYAML==6.0.3
       - jsonschema==4.26.0
       - pybullet==3.2.7
+      - -e ../..
