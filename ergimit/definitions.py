@@ -20,12 +20,33 @@ from .spectral import Basis, weighted_sum
 from .trajectories import Trajectory, read_text
 from .fileio import atomic_write_text
 
+__all__ = ["CARTPOLE_K", "NEGATIVE_WEIGHT", "THETA_DOT_MAX", "FeatureSpace", "TaskDefinition",
+           "cartpole_features", "learn", "state_features", "upright"]
+
 FORMAT = "ergimit-task-definition/1"
 
 
 @dataclass(frozen=True)
 class FeatureSpace:
-    """Which state columns span the task's feature space, their box and which of them wrap around."""
+    """Which state columns span the task's feature space, their box and which of them wrap around.
+
+    Parameters
+    ----------
+    names : tuple of str
+        The states that span the space, by name (columns of a trajectory).
+    lo, hi : tuple of float
+        The box of every feature.
+    periodic : tuple of bool
+        Which features are angles, wrapped into [lo, hi).
+    K : int
+        Highest basis order per dimension.
+
+    Examples
+    --------
+    >>> space = FeatureSpace(("x",), (0.0,), (1.0,), (False,), 3)
+    >>> space.basis.k.shape
+    (4, 1)
+    """
 
     names: tuple[str, ...]
     lo: tuple[float, ...]
@@ -80,7 +101,26 @@ def cartpole_features(theta_dot_max: float | None = None, K: int | None = None) 
     """The cart-pole task space (theta wrapped to [-pi, pi), upright at the centre; theta_dot).
 
     The theta_dot box is wide enough for spinning attempts (novices over-pump to 12-13 rad/s): a
-    narrower box piles their time onto its edge, where it reads as a false preference."""
+    narrower box piles their time onto its edge, where it reads as a false preference.
+
+    Parameters
+    ----------
+    theta_dot_max : float, optional
+        Half-width of the theta_dot box, rad/s (default `THETA_DOT_MAX`, 15).
+    K : int, optional
+        Highest basis order per dimension (default `CARTPOLE_K`, 10).
+
+    Returns
+    -------
+    FeatureSpace
+        The (theta, theta_dot) space of the study.
+
+    Examples
+    --------
+    >>> space = cartpole_features()
+    >>> space.names, space.K, space.periodic
+    (('theta', 'theta_dot'), 10, (True, False))
+    """
     theta_dot_max = THETA_DOT_MAX if theta_dot_max is None else theta_dot_max
     K = CARTPOLE_K if K is None else K
     if not (np.isfinite(theta_dot_max) and theta_dot_max > 0):
@@ -93,8 +133,37 @@ def cartpole_features(theta_dot_max: float | None = None, K: int | None = None) 
 
 
 def state_features(plant, names, K: int, boxes: dict | None = None) -> FeatureSpace:
-    """A feature space of states of `plant` by name: each state's box from `boxes` or the system's
-    `feature_box`, angles (the system's `angles`) periodic. Refused in one sentence naming the rule."""
+    """A feature space of states of `plant` by name.
+
+    Each state's box comes from `boxes` or the system's `feature_box`; angles (the system's `angles`) are
+    periodic. A space that breaks a rule is refused in one sentence naming the rule.
+
+    Parameters
+    ----------
+    plant : ergimit.systems.System
+        The system whose states span the space.
+    names : list of str
+        The states, by name.
+    K : int
+        Highest basis order per dimension.
+    boxes : dict, optional
+        ``{name: (lo, hi)}`` overriding the system's boxes.
+
+    Returns
+    -------
+    FeatureSpace
+
+    Raises
+    ------
+    ergimit.errors.InputError
+        An unknown state, a state without a box, or a box that is not finite with lo < hi.
+
+    Examples
+    --------
+    >>> from ergimit.systems import load_plant
+    >>> state_features(load_plant(), ["theta", "theta_dot"], 5).hi
+    (3.141592653589793, 15.0)
+    """
     names = tuple(names)
     boxes = dict(boxes or {})
     bad = [n for n in names if n not in plant.state_names]
@@ -119,7 +188,25 @@ def state_features(plant, names, K: int, boxes: dict | None = None) -> FeatureSp
 
 @dataclass
 class TaskDefinition:
-    """A distribution over a feature space, as its coefficients phi_k, with how it was made."""
+    """A distribution over a feature space, as its coefficients phi_k, with how it was made.
+
+    Parameters
+    ----------
+    space : FeatureSpace
+        The space the distribution lives on.
+    phi_k : numpy.ndarray, shape (M,)
+        Its coefficients in the space's basis.
+    provenance : dict, optional
+        How it was made (method, demonstrations and their weights, the plant); saved with it.
+
+    Examples
+    --------
+    >>> definition = upright()
+    >>> definition.phi_k.shape
+    (121,)
+    >>> definition.provenance["method"]
+    'true-task'
+    """
 
     space: FeatureSpace
     phi_k: np.ndarray
@@ -214,10 +301,41 @@ def _describe(demos, label, weights):
 
 def learn(space: FeatureSpace, positives=(), negatives=(), uniform: bool = False,
           negative_weight: float = NEGATIVE_WEIGHT, weights=None) -> TaskDefinition:
-    """A task definition from positive and negative demonstrations (see the module's normalisation).
+    """A task definition from positive and negative demonstrations.
 
-    posonly: positives only; negonly: negatives with `uniform=True`; posneg: both. With explicit
-    `weights` (one per positive then negative demo, signed), phi_k = sum_j w_j c_{k,j} as given.
+    phi_k = (P - gamma N) / (1 - gamma), P and N the duration-weighted mean coefficients of the positive and
+    negative demonstrations (the module's normalisation). posonly: positives only; negonly: negatives with
+    `uniform=True` (P the uniform distribution); posneg: both.
+
+    Parameters
+    ----------
+    space : FeatureSpace
+        The task space.
+    positives, negatives : sequence of Trajectory
+        What to do and what not to do.
+    uniform : bool
+        Use the uniform distribution as the positive side (negonly).
+    negative_weight : float
+        gamma, 0 <= gamma < 1 (default `NEGATIVE_WEIGHT`, the paper's 0.5).
+    weights : sequence of float, optional
+        Explicit signed weights, one a positive then a negative demonstration: phi_k = sum_j w_j c_{k,j}.
+
+    Returns
+    -------
+    TaskDefinition
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from ergimit.trajectories import Trajectory
+    >>> t = np.arange(0.0, 2.0, 1 / 60)
+    >>> near_upright = Trajectory(t=t, states=np.column_stack([np.full_like(t, 0.1)] + [np.zeros_like(t)] * 3),
+    ...                           u=np.zeros((t.size, 1)))
+    >>> posonly = learn(cartpole_features(), [near_upright])
+    >>> posonly.provenance["method"], posonly.phi_k.shape
+    ('posonly', (121,))
+    >>> learn(cartpole_features(), [], [near_upright], uniform=True).provenance["method"]
+    'negonly'
     """
     positives, negatives = list(positives), list(negatives)
     if not positives and not negatives:
@@ -263,7 +381,22 @@ def learn(space: FeatureSpace, positives=(), negatives=(), uniform: bool = False
 
 
 def upright(space: FeatureSpace | None = None) -> TaskDefinition:
-    """The true cart-pole task: a Dirac delta at [theta, theta_dot] = [0, 0]."""
+    """The true cart-pole task: a Dirac delta at [theta, theta_dot] = [0, 0].
+
+    Parameters
+    ----------
+    space : FeatureSpace, optional
+        The space (default `cartpole_features()`).
+
+    Returns
+    -------
+    TaskDefinition
+
+    Examples
+    --------
+    >>> upright().provenance
+    {'method': 'true-task', 'delta_at': [0.0, 0.0]}
+    """
     space = space or cartpole_features()
     return TaskDefinition(space, space.basis.delta_phi_k(np.zeros(len(space.names))),
                           {"method": "true-task", "delta_at": [0.0] * len(space.names)})

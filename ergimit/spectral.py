@@ -12,12 +12,38 @@ from functools import cached_property
 
 import numpy as np
 
+__all__ = ["Basis", "ergodic_metric", "weighted_sum"]
+
 _CHUNK = 4096  # samples per block when evaluating F_k, to bound memory for large K and n
 
 
 @dataclass(frozen=True)
 class Basis:
-    """Cosine basis of order K (K+1 terms a dimension) on the box [lo, hi] of n feature dimensions."""
+    """Cosine basis of order K (K+1 terms a dimension) on the box [lo, hi] of n feature dimensions.
+
+    F_k(x) = prod_i cos(k_i pi (x_i - lo_i) / L_i) / h_k, normalised so that each F_k has unit L2 norm on
+    the box; Lambda_k = (1 + |k|^2)^(-(n+1)/2) weighs low orders more (Mathew and Mezic). A trajectory's
+    c_k is the time average of F_k along it; a distribution's phi_k its inner products with F_k.
+
+    Parameters
+    ----------
+    lo, hi : tuple of float
+        The box's lower and upper bound of every dimension (hi > lo).
+    K : int
+        Highest order in every dimension (>= 0); the basis has (K + 1)^n terms.
+    names : tuple of str, optional
+        Names of the dimensions (default x0, x1, ...).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> basis = Basis(lo=(0.0,), hi=(1.0,), K=4)
+    >>> basis.Lambda_k.shape
+    (5,)
+    >>> t = np.linspace(0.0, 1.0, 101)
+    >>> basis.c_k(t, np.full((101, 1), 0.5)).round(3)
+    array([ 1.   ,  0.   , -1.414, -0.   ,  1.414])
+    """
 
     lo: tuple[float, ...]
     hi: tuple[float, ...]
@@ -168,7 +194,26 @@ class Basis:
 
 
 def weighted_sum(w, rows) -> np.ndarray:
-    """sum_i w_i rows_i, row by row in order (w @ rows would go to BLAS, whose summation order depends on the CPU)."""
+    """sum_i w_i rows_i, row by row in order (w @ rows would go to BLAS, whose summation order depends on the CPU).
+
+    Parameters
+    ----------
+    w : array_like, shape (m,)
+        The weights.
+    rows : array_like, shape (m, M)
+        The rows to add up.
+
+    Returns
+    -------
+    numpy.ndarray, shape (M,)
+        The weighted sum, the same bytes on every machine.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> weighted_sum(np.array([0.5, 0.5]), np.array([[1.0, 2.0], [3.0, 4.0]]))
+    array([2., 3.])
+    """
     w = np.asarray(w, float)
     rows = np.asarray(rows, float)
     if w.shape[0] != rows.shape[0]:
@@ -177,6 +222,29 @@ def weighted_sum(w, rows) -> np.ndarray:
 
 
 def ergodic_metric(c_k, phi_k, Lambda_k) -> np.ndarray:
-    """epsilon = sum_k Lambda_k (c_k - phi_k)^2; c_k may be a batch (B, M)."""
+    """The ergodic metric epsilon = sum_k Lambda_k (c_k - phi_k)^2.
+
+    Parameters
+    ----------
+    c_k : array_like, shape (M,) or (B, M)
+        A trajectory's coefficients, or a batch of B trajectories' coefficients.
+    phi_k : array_like, shape (M,)
+        The task definition's coefficients.
+    Lambda_k : array_like, shape (M,)
+        The basis's weights (`Basis.Lambda_k`).
+
+    Returns
+    -------
+    numpy.ndarray
+        epsilon, a scalar array, or one value a trajectory of the batch.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> basis = Basis(lo=(0.0,), hi=(1.0,), K=4)
+    >>> c_k = basis.c_k(np.linspace(0.0, 1.0, 101), np.full((101, 1), 0.5))
+    >>> round(float(ergodic_metric(c_k, basis.uniform_phi_k(), basis.Lambda_k)), 4)
+    0.5176
+    """
     d = np.asarray(c_k, float) - np.asarray(phi_k, float)
     return np.sum(np.asarray(Lambda_k) * d * d, axis=-1)

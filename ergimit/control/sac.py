@@ -20,13 +20,70 @@ from ..definitions import TaskDefinition
 from ..trajectories import Trajectory
 from . import cbf, records
 
+__all__ = ["CONTROLLERS", "Reconstruction", "SACConfig", "reconstruct", "with_overrides"]
+
 
 CONTROLLERS = ("sac", "sac+ilqr")
 
 
 @dataclass(frozen=True)
 class SACConfig:
-    """Parameters of ergodic SAC (defaults: the study's cart-pole; see docs/engine.md)."""
+    """Parameters of ergodic SAC (defaults: the study's cart-pole; see docs/engine.md).
+
+    Parameters
+    ----------
+    q : float
+        Ergodic cost weight.
+    R : float
+        Control weight (diagonal).
+    horizon : float
+        Prediction horizon T, s.
+    dt : float
+        Control and prediction step, s (the command is held over it).
+    substeps : int
+        Plant RK4 steps (and output rows) per control step.
+    replan_every : int
+        Control steps between SAC cycles.
+    gamma : float
+        Desired sensitivity alpha_d = gamma * J_init, gamma < 0.
+    beta : float
+        Application-time penalty (tau - t_i)^beta.
+    duration : float
+        Initial action duration before backtracking, s.
+    omega : float
+        Duration shrink factor per backtrack.
+    max_backtracks : int
+        Backtracks of the action duration.
+    barrier_weight : float
+        Weight of the quadratic walls that keep the state in its box.
+    memory : bool
+        Average over the trajectory so far (Mavrommati et al.).
+    q_per_horizon : bool
+        Scale q by (t_i + T) / T: constant authority as memory grows.
+    explore : float
+        Standard deviation of the seeded initial nominal control (breaks symmetry).
+    track_soft_margin : float
+        m (cart-pole): the barrier starts this far inside the track end.
+    controller : str
+        ``"sac"``, or ``"sac+ilqr"``: every control step an ergodic iLQR step on SAC's plan.
+    sac_every : int
+        sac+ilqr: SAC's action search every this many control steps (0: never).
+    ilqr_mu : float
+        sac+ilqr: regularisation added to the iLQR control Hessian.
+    start_spread : float
+        rad (cart-pole): the hanging start's theta is pi + U(-s, s), drawn from the seed.
+    density_weight : float
+        eta: running penalty on negative density.
+    wall_alpha : float
+        alpha of the walls' barrier h(x_k+1) >= (1 - alpha) h(x_k) (1: hard filter).
+
+    Examples
+    --------
+    >>> SACConfig().horizon
+    2.0
+    >>> SACConfig(controller="sac").controller
+    'sac'
+    """
 
     q: float = 1.0e5               # ergodic cost weight
     R: float = 0.01                # control weight (diagonal)
@@ -57,7 +114,27 @@ class SACConfig:
 
 @dataclass
 class Reconstruction:
-    """A closed-loop run: the trajectory (an honest rollout of the plant) and diagnostics."""
+    """A closed-loop run: the trajectory (an honest rollout of the plant) and diagnostics.
+
+    Parameters
+    ----------
+    trajectory : ergimit.trajectories.Trajectory
+        The states and commands, `substeps` rows a control step.
+    epsilon : numpy.ndarray
+        The ergodic metric of the trajectory so far, one value a control step.
+    accepted_actions : int
+        SAC actions accepted over the run.
+    config : SACConfig
+        The settings the run used.
+
+    Examples
+    --------
+    >>> from ergimit.definitions import upright
+    >>> from ergimit.systems import load_plant
+    >>> run = reconstruct(upright(), load_plant(), duration=0.5, seed=0, config=SACConfig(controller="sac"))
+    >>> run.trajectory.t.shape, run.epsilon.shape
+    ((31,), (30,))
+    """
 
     trajectory: Trajectory
     epsilon: np.ndarray        # ergodic metric of the trajectory so far, after each step
@@ -127,11 +204,40 @@ def reconstruct(definition: TaskDefinition, plant, duration: float, seed: int = 
                 config: SACConfig | None = None, x0=None, bounds=None, safety=None) -> Reconstruction:
     """Run ergodic control on `plant` for `duration` s from x0 (default: the system's start, perturbed by the seed).
 
-    `bounds` (systems with position limits, e.g. the double integrator): per-position (lo, hi) box the
-    commands keep the robot inside (default: the definition's domain). `safety`: a cbf.SafetySet of
-    keep-outs and learned avoid sets that every command is projected onto. The seed draws the start's
-    perturbation (the cart-pole's hanging theta = pi + U(-s, s), s = config.start_spread; only when x0
-    is not given) and the initial nominal control.
+    The seed draws the start's perturbation (the cart-pole's hanging theta = pi + U(-s, s),
+    s = config.start_spread; only when x0 is not given) and the initial nominal control.
+
+    Parameters
+    ----------
+    definition : ergimit.definitions.TaskDefinition
+        The task: the distribution the run's time-average should match.
+    plant : ergimit.systems.System
+        The system to control (`ergimit.systems.load_plant`).
+    duration : float
+        Seconds to run.
+    seed : int
+        Seed of the start's perturbation and the initial nominal control.
+    config : SACConfig, optional
+        The controller's settings (default `SACConfig()`).
+    x0 : array_like, optional
+        The start state (default: the system's start, perturbed by the seed).
+    bounds : sequence of (float, float), optional
+        Systems with position limits (e.g. the double integrator): the per-position (lo, hi) box the
+        commands keep the robot inside (default: the definition's domain).
+    safety : ergimit.control.cbf.SafetySet, optional
+        Keep-outs and learned avoid sets that every command is projected onto.
+
+    Returns
+    -------
+    Reconstruction
+
+    Examples
+    --------
+    >>> from ergimit.definitions import upright
+    >>> from ergimit.systems import load_plant
+    >>> run = reconstruct(upright(), load_plant(), duration=0.5, seed=0, config=SACConfig(controller="sac"))
+    >>> run.trajectory.state_names
+    ('theta', 'theta_dot', 'x', 'x_dot')
     """
     cfg = config or SACConfig()
     if cfg.controller not in CONTROLLERS:
@@ -164,5 +270,23 @@ def reconstruct(definition: TaskDefinition, plant, duration: float, seed: int = 
 
 
 def with_overrides(cfg: SACConfig, **kw) -> SACConfig:
-    """A copy of cfg with the given fields replaced (None values ignored)."""
+    """A copy of `cfg` with the given fields replaced (None values ignored).
+
+    Parameters
+    ----------
+    cfg : SACConfig
+        The settings to start from.
+    **kw
+        Fields of SACConfig and their new values; a value None keeps the field's.
+
+    Returns
+    -------
+    SACConfig
+
+    Examples
+    --------
+    >>> cfg = with_overrides(SACConfig(), horizon=1.0, q=None)
+    >>> cfg.horizon, cfg.q
+    (1.0, 100000.0)
+    """
     return replace(cfg, **{k: v for k, v in kw.items() if v is not None})

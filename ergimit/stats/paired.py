@@ -46,7 +46,30 @@ VALUE_COLUMNS = ("subject", "outcome") + tuple(GROUPS)
 
 
 def subject_values(metrics: pd.DataFrame, subjects: list[str]) -> pd.DataFrame:
-    """One row per (subject, outcome) with each group's mean (NaN where the subject has none)."""
+    """One row per (subject, outcome) with each group's mean (NaN where the subject has none).
+
+    Parameters
+    ----------
+    metrics : pandas.DataFrame
+        metrics.csv: subject, source and the OUTCOMES columns, a row a run or demonstration.
+    subjects : list of str
+        The subjects, in the order of the rows.
+
+    Returns
+    -------
+    pandas.DataFrame
+        VALUE_COLUMNS: subject, outcome and one column a group.
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> metrics = pd.DataFrame({"subject": ["S01", "S01", "S01"], "source": ["demo_pos", "demo_pos", "posneg"],
+    ...                         "success_time_s": [2.0, 4.0, 6.0], "ergodic_metric": [0.2, 0.4, 0.1]})
+    >>> subject_values(metrics, ["S01"])[["subject", "outcome", "demos", "posneg"]]
+      subject         outcome  demos  posneg
+    0     S01  success_time_s    3.0     6.0
+    1     S01  ergodic_metric    0.3     0.1
+    """
     means = metrics.groupby(["subject", "source"], sort=False)[list(OUTCOMES)].mean()
     rows = []
     for subject in subjects:
@@ -59,7 +82,28 @@ def subject_values(metrics: pd.DataFrame, subjects: list[str]) -> pd.DataFrame:
 
 
 def paired_test(a, b) -> dict:
-    """Every TEST_FIELDS number of the paired comparison a vs b (equal-length arrays), and a note."""
+    """Every TEST_FIELDS number of the paired comparison a vs b, and a note.
+
+    The paired t test (with its CI, Cohen's d_z and JZS Bayes factor), Shapiro-Wilk on the differences, the
+    Wilcoxon signed-rank test and which of the two leads (LEAD_RULE), and Welch's unpaired t beside them.
+
+    Parameters
+    ----------
+    a, b : array_like
+        Equal-length arrays, one value a subject; pairs with a NaN are dropped.
+
+    Returns
+    -------
+    dict
+        TEST_FIELDS and ``note``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> r = paired_test(np.array([1.0, 2, 3, 4, 5]), np.array([2.0, 3, 3.5, 5, 6.5]))
+    >>> r["n_pairs"], float(r["mean_diff"]), round(float(r["p"]), 4), r["lead"]
+    (5, -1.0, 0.0032, 't')
+    """
     a, b = np.asarray(a, float), np.asarray(b, float)
     d = a - b
     n = int(d.size)
@@ -110,8 +154,33 @@ def lead_test(shapiro_p: float) -> str:
 
 
 def compare(values: pd.DataFrame, subjects: list[str]) -> pd.DataFrame:
-    """The comparisons table (COMPARISON_COLUMNS) over `subjects`; the lead tests' p Holm-adjusted over the
-    paper's six tests (rows of PAPER_FAMILY)."""
+    """The comparisons table over `subjects`: every comparison of COMPARISONS on both outcomes.
+
+    The lead tests' p are Holm-adjusted over the paper's six tests (rows of PAPER_FAMILY).
+
+    Parameters
+    ----------
+    values : pandas.DataFrame
+        The per-subject values (`subject_values`).
+    subjects : list of str
+        The subjects compared.
+
+    Returns
+    -------
+    pandas.DataFrame
+        COMPARISON_COLUMNS, a row a comparison and outcome.
+
+    Examples
+    --------
+    >>> import numpy as np, pandas as pd
+    >>> rng = np.random.default_rng(0)
+    >>> subjects = [f"S{i:02d}" for i in range(1, 9)]
+    >>> rows = [{"subject": s, "source": src, "success_time_s": rng.uniform(0, 10), "ergodic_metric": rng.uniform(0, 1)}
+    ...         for s in subjects for src in ("demo_pos", "posonly", "negonly", "posneg")]
+    >>> table = compare(subject_values(pd.DataFrame(rows), subjects), subjects)
+    >>> len(table), list(table.columns[:3])
+    (8, ['comparison', 'outcome', 'better'])
+    """
     rows = []
     for name, a, b in COMPARISONS:
         for outcome, sign in OUTCOMES.items():
@@ -136,7 +205,23 @@ def compare(values: pd.DataFrame, subjects: list[str]) -> pd.DataFrame:
 
 
 def holm(p: np.ndarray) -> np.ndarray:
-    """Holm-adjusted p-values of the finite entries (statsmodels); NaN stays NaN."""
+    """Holm-adjusted p-values of the finite entries (statsmodels); NaN stays NaN.
+
+    Parameters
+    ----------
+    p : numpy.ndarray
+        p-values, NaN where a test was not run.
+
+    Returns
+    -------
+    numpy.ndarray
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> holm(np.array([0.01, 0.04, np.nan]))
+    array([0.02, 0.04,  nan])
+    """
     out = np.full(p.shape, np.nan)
     ok = np.isfinite(p)
     if ok.any():

@@ -28,6 +28,9 @@ from numba import njit
 from ..errors import InputError
 from ..yamlio import safe_load, yaml_problem
 
+__all__ = ["InputLimit", "System", "Wall", "default_plant_path", "load_plant", "load_system_file",
+           "plant_from_dict", "shipped"]
+
 # ---------------------------------------------------------------------------------------------
 # Braking room: the one formula for a position limit on a double-integrator axis (the cart on its
 # track, the arm's end effector in its box, a keep-out's side). Used by the controller's barrier
@@ -78,6 +81,26 @@ class InputLimit:
     |u| <= bound always. If the input is the rate of a state (`velocity`, v_dot = u), the command
     also keeps |v| <= speed after one step; if that state is in turn the rate of a position
     (`position`, p_dot = v), the command keeps braking room before lo and hi (a wall).
+
+    Parameters
+    ----------
+    input : str
+        The input, by name.
+    bound : float
+        |u| <= bound.
+    velocity : str, optional
+        The state whose rate the input is.
+    speed : float
+        |velocity| <= speed after one step.
+    position : str, optional
+        The state whose rate `velocity` is.
+    lo, hi : float
+        The position's walls.
+
+    Examples
+    --------
+    >>> InputLimit("u", 10.0).speed
+    inf
     """
 
     input: str
@@ -91,7 +114,20 @@ class InputLimit:
 
 @dataclass(frozen=True)
 class Wall:
-    """A soft quadratic wall in the controller's cost: weight * (distance beyond [lo, hi])^2 on one state."""
+    """A soft quadratic wall in the controller's cost: weight * (distance beyond [lo, hi])^2 on one state.
+
+    Parameters
+    ----------
+    state : str
+        The state, by name.
+    lo, hi : float
+        The box the state is kept in.
+
+    Examples
+    --------
+    >>> Wall("x", -1.0, 1.0).hi
+    1.0
+    """
 
     state: str
     lo: float
@@ -117,6 +153,14 @@ class System:
     bounds)`` (one `InputLimit` per input), ``walls(space, config, bounds)`` (soft `Wall` s), and
     ``start()`` (the default start, or None if a run must be given one) and, optionally,
     ``feature_box(name)`` (the default box of a state used as a feature).
+
+    Examples
+    --------
+    >>> plant = load_plant()
+    >>> isinstance(plant, System), plant.n_states, plant.n_inputs
+    (True, 4, 1)
+    >>> plant.angles
+    ('theta',)
     """
 
     name: str = ""
@@ -340,12 +384,54 @@ SHIPPED = {
 
 
 def shipped(name: str) -> type[System]:
+    """The shipped System subclass of a name.
+
+    Parameters
+    ----------
+    name : str
+        A shipped system's name (cartpole, double_integrator, two_link_arm, unicycle).
+
+    Returns
+    -------
+    type
+        The System subclass.
+
+    Examples
+    --------
+    >>> shipped("cartpole").__name__
+    'CartPole'
+    """
     module, cls = SHIPPED[name]
     return getattr(importlib.import_module(module), cls)
 
 
 def load_system_file(path: str | Path, source: str = "plant") -> type[System]:
-    """The one System subclass a user's Python file defines (refused in one sentence if there is not exactly one)."""
+    """The one System subclass a user's Python file defines (refused in one sentence if there is not exactly one).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The Python file.
+    source : str
+        What the messages call the file's origin.
+
+    Returns
+    -------
+    type
+        The System subclass.
+
+    Examples
+    --------
+    A file must define exactly one System (docs/engine.md, "Adding a system", has a complete one):
+
+    >>> import tempfile, pathlib
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "empty.py"
+    >>> _ = path.write_text("x = 1\\n")
+    >>> load_system_file(path)
+    Traceback (most recent call last):
+    ...
+    ergimit.errors.InputError: ...empty.py: a system file defines exactly one subclass of ergimit.systems.System...
+    """
     path = Path(path).resolve()
     if not path.is_file():
         raise InputError(f"{source}: the system file {path} does not exist.")
@@ -376,6 +462,26 @@ def plant_from_dict(spec: dict, source: str = "plant", base: Path | None = None,
     ``system`` is a shipped system's name (default cartpole) or a Python file (relative to `base`)
     defining one `System`; the other keys are its parameters. A system from a user's file is
     checked (`system_problem`) before it is used; `check` forces or skips that.
+
+    Parameters
+    ----------
+    spec : dict
+        ``system:`` and the system's parameters.
+    source : str
+        What the messages call the mapping (e.g. the file it came from).
+    base : pathlib.Path, optional
+        The folder a relative ``system:`` file is found in.
+    check : bool, optional
+        Check the system (default: only one from a user's file).
+
+    Returns
+    -------
+    System
+
+    Examples
+    --------
+    >>> plant_from_dict({"system": "double_integrator"}).name
+    'double_integrator'
     """
     if not isinstance(spec, dict):
         raise InputError(f"{source}: expected a mapping of plant parameters, got {type(spec).__name__}.")
@@ -414,12 +520,43 @@ def plant_from_dict(spec: dict, source: str = "plant", base: Path | None = None,
 
 
 def default_plant_path() -> Path:
-    """The shipped study cart-pole (ergimit/data/cartpole.yaml)."""
+    """The shipped study cart-pole (ergimit/data/cartpole.yaml).
+
+    Returns
+    -------
+    pathlib.Path
+
+    Examples
+    --------
+    >>> default_plant_path().name
+    'cartpole.yaml'
+    """
     return Path(str(resources.files("ergimit") / "data" / "cartpole.yaml"))
 
 
 def load_plant(path: str | Path | None = None) -> System:
-    """Read a plant YAML file, or the plant of a study folder or its study.yaml (default: the study's cart-pole)."""
+    """Read a plant YAML file, or the plant of a study folder or its study.yaml (default: the study's cart-pole).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path, optional
+        A plant YAML file, a study folder or its study.yaml; None: the shipped cart-pole.
+
+    Returns
+    -------
+    System
+
+    Raises
+    ------
+    ergimit.errors.InputError
+        A missing or malformed file, an unknown system or parameter, in one sentence.
+
+    Examples
+    --------
+    >>> plant = load_plant()
+    >>> plant.name, plant.state_names, plant.input_names
+    ('cartpole', ('theta', 'theta_dot', 'x', 'x_dot'), ('u',))
+    """
     path = Path(path) if path is not None else default_plant_path()
     if path.is_dir():
         path = path / "study.yaml"
