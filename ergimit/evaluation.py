@@ -1,6 +1,6 @@
 """The study's two outcomes of a cart-pole trajectory: success time and the ergodic metric.
 
-Success time is the time spent inside |theta| < 0.4 rad and |theta_dot| < 0.75 rad/s (each sample
+Success time is the time spent inside abs(theta) < 0.4 rad and abs(theta_dot) < 0.75 rad/s (each sample
 holds until the next); the ergodic metric compares the trajectory's c_k with the true task
 definition (a delta at the upright) under one fixed basis, so that numbers are comparable.
 """

@@ -22,7 +22,7 @@ class Basis:
     """Cosine basis of order K (K+1 terms a dimension) on the box [lo, hi] of n feature dimensions.
 
     F_k(x) = prod_i cos(k_i pi (x_i - lo_i) / L_i) / h_k, normalised so that each F_k has unit L2 norm on
-    the box; Lambda_k = (1 + |k|^2)^(-(n+1)/2) weighs low orders more (Mathew and Mezic). A trajectory's
+    the box; Lambda_k = (1 + k.k)^(-(n+1)/2) weighs low orders more (Mathew and Mezic). A trajectory's
     c_k is the time average of F_k along it; a distribution's phi_k its inner products with F_k.
 
     Parameters

@@ -104,3 +104,21 @@ def test_the_examples_run(name):
     module = importlib.import_module(name)
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE, verbose=False)
     assert result.attempted > 0 and result.failed == 0
+
+
+def test_the_api_reference_builds_without_a_warning(tmp_path):
+    """docs/api (Sphinx autodoc + napoleon) from the docstrings, warnings as errors."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    out = tmp_path / "api"
+    run = subprocess.run([sys.executable, "-m", "sphinx", "-W", "-E", "-q", "-b", "html", str(root / "docs" / "api"),
+                          str(out)], capture_output=True, text=True, cwd=root)
+    assert run.returncode == 0, run.stderr
+    page = (out / "index.html").read_text()
+    for name in ("ergimit.spectral.Basis", "ergimit.definitions.learn", "ergimit.control.sac.reconstruct",
+                 "ergimit.evaluation.stays", "ergimit.systems.load_plant", "ergimit.stats.compare"):
+        assert f'id="{name}"' in page, name
+    assert page.count("Parameters") >= 25 and page.count("Examples") >= 25

@@ -3,18 +3,19 @@
 import json
 
 import numpy as np
-import pybullet as p
 import pytest
 
-from ergimit.arm.execute import execute_plan
-from ergimit.arm.operator import DEMO_SETS, demo_set, record_demo
-from ergimit.arm.scores import cleaning_score, reaching_score, score
-from ergimit.arm.sim import ArmSim
-from ergimit.arm.tasks import CLEANING, REACHING, TASKS, get_task
-from ergimit.arm.teleop import DEMO_COLUMNS, load_demos, read_recording, teleop_loop
-from ergimit.cli import main
-from ergimit.errors import InputError
-from ergimit.trajectories import read_trajectory
+p = pytest.importorskip("pybullet", reason="the arm test bed needs pybullet (pip install -e .[arm])")
+
+from ergimit.arm.execute import execute_plan  # noqa: E402
+from ergimit.arm.operator import DEMO_SETS, demo_set, record_demo  # noqa: E402
+from ergimit.arm.scores import cleaning_score, reaching_score, score  # noqa: E402
+from ergimit.arm.sim import ArmSim  # noqa: E402
+from ergimit.arm.tasks import CLEANING, REACHING, TASKS, get_task  # noqa: E402
+from ergimit.arm.teleop import DEMO_COLUMNS, load_demos, read_recording, teleop_loop  # noqa: E402
+from ergimit.cli import main  # noqa: E402
+from ergimit.errors import InputError  # noqa: E402
+from ergimit.trajectories import read_trajectory  # noqa: E402
 
 
 def straight(points, speed, rate=20.0):

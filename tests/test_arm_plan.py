@@ -6,14 +6,16 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from ergimit.arm.operator import record_demo
-from ergimit.arm.plan import (ARM_SAC, DEFINITIONS, ArmPlanner, execute_and_score, learn_definitions, plan,
+pytest.importorskip("pybullet", reason="the arm planner executes on the pybullet arm (pip install -e .[arm])")
+
+from ergimit.arm.operator import record_demo  # noqa: E402
+from ergimit.arm.plan import (ARM_SAC, DEFINITIONS, ArmPlanner, execute_and_score, learn_definitions, plan,  # noqa: E402
                               run_start, zone_density)
-from ergimit.arm.runs import METRIC_COLUMNS, RUN_COLUMNS, TRACKING_COLUMNS
-from ergimit.arm.tasks import CLEANING, REACHING
-from ergimit.arm.teleop import load_demos
-from ergimit.cli import main
-from ergimit.trajectories import Trajectory
+from ergimit.arm.runs import METRIC_COLUMNS, RUN_COLUMNS, TRACKING_COLUMNS  # noqa: E402
+from ergimit.arm.tasks import CLEANING, REACHING  # noqa: E402
+from ergimit.arm.teleop import load_demos  # noqa: E402
+from ergimit.cli import main  # noqa: E402
+from ergimit.trajectories import Trajectory  # noqa: E402
 
 # A few demonstrations of each task (the paper's full sets take ~15 s to record): seed 0, as arm-demos.
 COUNTS = {"reaching": {"positive": 3, "negative": 2}, "cleaning": {"positive": 2, "negative": 1}}

@@ -87,3 +87,12 @@ def test_the_conda_environment_installs_ergimit_and_pins_environment_txt():
     pins = {line.strip() for line in (ROOT / "environment.txt").read_text().splitlines()
             if line.strip() and not line.startswith("#")}
     assert {p for p in pip if "==" in p} <= pins
+
+
+def test_ruff_is_clean_with_the_configured_rules():
+    import subprocess
+    import sys
+
+    run = subprocess.run([sys.executable, "-m", "ruff", "check", "--no-cache", "."], capture_output=True, text=True,
+                         cwd=ROOT)
+    assert run.returncode == 0, run.stdout + run.stderr

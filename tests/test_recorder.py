@@ -13,9 +13,10 @@ import sys  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
-import pygame  # noqa: E402
 import pytest  # noqa: E402
-from PIL import Image  # noqa: E402
+
+pygame = pytest.importorskip("pygame", reason="the recorder needs pygame (pip install -e .[recorder])")
+Image = pytest.importorskip("PIL.Image", reason="the recorder's screenshots need pillow (pip install -e .[recorder])")
 
 from ergimit.errors import InputError  # noqa: E402
 from ergimit.recorder.cartpole import (DONE, READY, Joystick, Keyboard, Mouse, Recorder, StudySetup,  # noqa: E402

@@ -116,7 +116,7 @@ def check_duration(duration: float, sample_rate: float | None = None) -> None:
     import os
 
     from ..errors import InputError
-    
+
     if not (math.isfinite(duration) and duration > 0):
         raise InputError(f"--duration {duration:g}: the run's length must be a finite number of seconds > 0.")
     if sample_rate is not None and duration * sample_rate < 1:

@@ -78,8 +78,8 @@ def braking_bound(pos, vel, edge, a, dt, alpha):
 class InputLimit:
     """The limits of one input, met by every command (docs/engine.md, "Safety sets").
 
-    |u| <= bound always. If the input is the rate of a state (`velocity`, v_dot = u), the command
-    also keeps |v| <= speed after one step; if that state is in turn the rate of a position
+    abs(u) <= bound always. If the input is the rate of a state (`velocity`, v_dot = u), the command
+    also keeps abs(v) <= speed after one step; if that state is in turn the rate of a position
     (`position`, p_dot = v), the command keeps braking room before lo and hi (a wall).
 
     Parameters
@@ -87,11 +87,11 @@ class InputLimit:
     input : str
         The input, by name.
     bound : float
-        |u| <= bound.
+        abs(u) <= bound.
     velocity : str, optional
         The state whose rate the input is.
     speed : float
-        |velocity| <= speed after one step.
+        abs(velocity) <= speed after one step.
     position : str, optional
         The state whose rate `velocity` is.
     lo, hi : float
