@@ -9,7 +9,7 @@ from pathlib import Path
 from small_pipeline import SMALL, snakemake
 
 TINY = "simulation: {seed: 2021, subjects: 2, sets: 3, attempts: 3, duration: 5.0}\n"
-TARGETS = ("validated/study.json", "validated/expert.json", "definitions/expert/expert.json", "calibration")
+TARGETS = ("validated/study.json", "validated/expert.json", "definitions/expert", "calibration")
 COMPARED = (".json", ".csv", ".md", ".yaml", ".gz")
 
 
