@@ -64,3 +64,38 @@ def test_a_definition_the_selection_does_not_allow_is_one_sentence(tmp_path):
     assert not (tmp_path / "bad").exists()
     r = ergimit("learn-subject", table, "--definitions", "expert", "--out-dir", tmp_path / "bad")
     assert r.returncode == 2 and "has no task definition 'expert'" in r.stderr
+
+
+def test_paths_relative_to_writes_the_demos_sources_as_seen_from_a_folder(tmp_path):
+    """--paths-relative-to DIR: sources inside DIR relative to it (the same bytes wherever DIR is), others absolute;
+    learn and learn-subject record the same."""
+    import json
+
+    table = selection(tmp_path / "sel")
+    r = ergimit("learn-subject", table, "--paths-relative-to", tmp_path, "--out-dir", tmp_path / "inside")
+    assert r.returncode == 0, r.stderr
+    demos = json.loads((tmp_path / "inside" / "posonly.json").read_text())["provenance"]["demos"]
+    assert [d["source"] for d in demos] == ["sel/demos/s3a1.csv", "sel/demos/s3a2.csv"]
+    r = ergimit("learn-subject", table, "--paths-relative-to", tmp_path / "elsewhere", "--out-dir", tmp_path / "out")
+    assert r.returncode == 0, r.stderr
+    demos = json.loads((tmp_path / "out" / "posonly.json").read_text())["provenance"]["demos"]
+    assert [d["source"] for d in demos] == [str(tmp_path / "sel" / "demos" / f"{i}.csv") for i in ("s3a1", "s3a2")]
+    one = tmp_path / "one.json"
+    r = ergimit("learn", *[tmp_path / "sel" / "demos" / f"{i}.csv" for i in ("s3a1", "s3a2")], "--paths-relative-to",
+                tmp_path, "--out", one)
+    assert r.returncode == 0, r.stderr
+    assert one.read_bytes() == (tmp_path / "inside" / "posonly.json").read_bytes()
+
+
+def test_validate_writes_the_study_folder_relative_to_a_folder(tmp_path):
+    import json
+    import shutil
+    from pathlib import Path
+
+    study = tmp_path / "results" / "raw" / "study"
+    shutil.copytree(Path(__file__).resolve().parents[1] / "data" / "raw" / "example-real-operator", study)
+    summary = tmp_path / "results" / "validated.json"
+    r = ergimit("validate", study, "--paths-relative-to", tmp_path / "results", "--summary", summary)
+    assert r.returncode == 0, r.stderr
+    assert json.loads(summary.read_text())["folder"] == "raw/study"
+    assert str(tmp_path) not in summary.read_text()
