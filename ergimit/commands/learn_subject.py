@@ -8,6 +8,7 @@ DIR/<definition>.json, the same bytes as `learn` writes for the same demos.
 
 from __future__ import annotations
 
+from .. import registry
 from .helpers import add_paths_relative_to
 
 
@@ -15,8 +16,9 @@ def add_arguments(p) -> None:
     from ..definitions import CARTPOLE_K, NEGATIVE_WEIGHT, THETA_DOT_MAX
 
     p.add_argument("selection", metavar="SELECTION.csv", help="the subject's selection table (ergimit select)")
-    p.add_argument("--definitions", nargs="+", default=None, metavar="NAME",
-                   help="definitions to learn (default: every one the selection allows)")
+    p.add_argument("--definitions", nargs="+", default=None, metavar="NAME", choices=registry.ALL_DEFINITIONS,
+                   help="definitions to learn, of " + ", ".join(registry.ALL_DEFINITIONS)
+                        + " (default: every one the selection allows)")
     p.add_argument("--negative-weight", type=float, default=NEGATIVE_WEIGHT, help="gamma in (P - gamma N)/(1 - gamma)")
     p.add_argument("--K", type=int, default=CARTPOLE_K, help="highest basis order per dimension")
     p.add_argument("--theta-dot-max", type=float, default=THETA_DOT_MAX, help="theta_dot half-width of the box (rad/s)")
