@@ -213,7 +213,7 @@ FIGURES: dict[str, Figure] = {f.key: f for f in (
            "reconstruction's θ(t) and θ̇(t) with the success intervals shaded green. " + TRUNCATION
            + " A definition without enough demonstrations is marked as skipped.",
            section="subject", order=2, category="Subjects"),
-    Figure("sweep", "sweep/sweep", "ergimit.sweep:sweep_figure", "Parameter sweep",
+    Figure("sweep", "sweep/sweep", "ergimit.study.sweep:sweep_figure", "Parameter sweep",
            "Parameter sweep: mean success time (top) and ergodic metric against the true task (bottom) over the "
            "sweep's subjects, for posonly, negonly and posneg reconstructions and the subjects' positive demos "
            "(dashed), as one parameter at a time moves from the baseline (grey line; the table's first row).",

@@ -62,7 +62,7 @@ def run(args) -> int:
     from ..study.format import read_study
     from ..study.results import load_reconstructions, read_metrics, subject_panels
     from ..study.select import read_selection, study_success
-    from ..trajectories import atomic_write_text
+    from ..fileio import atomic_write_text
 
     out = {key: Path(args.out_dir) / Path(registry.FIGURES[key].file).name for key in ("fig2", "fig3", "fig4")}
     success = study_success(read_study(args.study))

@@ -54,37 +54,20 @@ def _same_file(positives, negatives):
     return next(((pos[key(n)], n) for n in negatives if key(n) in pos), None)
 
 
-def parse_bandwidth(text):
-    """--bandwidth "0.2" or "0.2,1.5" -> a list of floats (None: Scott's rule)."""
-    from ..errors import InputError
-
-    if text is None:
-        return None
-    try:
-        return [float(v) for v in str(text).split(",")]
-    except ValueError:
-        raise InputError(f"--bandwidth {text}: expected one number, or one per feature separated by commas.") from None
-
-
-def recorded_plant_of(path):
-    """The plant parameters to record in a definition (None without --plant)."""
-    if path is None:
-        return None
-    from ..systems import load_plant
-
-    return load_plant(path).to_dict()
-
 
 def add_arguments(p):
+    from ..definitions import CARTPOLE_K, NEGATIVE_WEIGHT, THETA_DOT_MAX
+    from .helpers import add_paths_relative_to
+
     p.add_argument("positives", nargs="*", metavar="POS.csv",
                    help="positive demonstrations (trajectory CSV, or gzip-compressed CSV)")
     p.add_argument("--negative", action="append", default=[], metavar="NEG.csv",
                    help="a negative demonstration; repeat the option for each file")
     p.add_argument("--uniform", action="store_true", help="add the uniform distribution (negonly)")
-    p.add_argument("--negative-weight", type=float, default=0.5, metavar="GAMMA",
+    p.add_argument("--negative-weight", type=float, default=NEGATIVE_WEIGHT, metavar="GAMMA",
                    help="gamma in (P - gamma N)/(1 - gamma), 0 <= gamma < 1")
-    p.add_argument("--K", type=int, default=10, help="highest basis order per dimension (>= 1)")
-    p.add_argument("--theta-dot-max", type=float, default=15.0, metavar="RAD_S",
+    p.add_argument("--K", type=int, default=CARTPOLE_K, help="highest basis order per dimension (>= 1)")
+    p.add_argument("--theta-dot-max", type=float, default=THETA_DOT_MAX, metavar="RAD_S",
                    help="theta_dot half-width of the feature box (rad/s, > 0)")
     p.add_argument("--plant", default=None, metavar="PLANT.yaml|STUDY",
                    help="the plant the demos were recorded on (a plant YAML, a study folder or its study.yaml; "
@@ -106,11 +89,13 @@ def add_arguments(p):
                    help="kernel: Gaussian bandwidth, one for all features or one per feature in its units "
                         "(default: Scott's rule over all the demos' samples)")
     p.add_argument("--out", required=True, metavar="TASK.json", help="task definition file to write")
+    add_paths_relative_to(p)
 
 
 def run(args) -> int:
     from ..definitions import cartpole_features, learn
-    from ..trajectories import check_output, read_trajectory
+    from ..trajectories import read_trajectory
+    from ..fileio import check_output
 
     from ..errors import InputError
 
@@ -146,10 +131,14 @@ def run(args) -> int:
     if same:
         raise InputError(f"{same[1]}: the same file as the positive {same[0]}; a demonstration is either what to do "
                          f"or what not to do.")
+    from .helpers import parse_bandwidth, recorded_path, recorded_plant_of
+
     recorded = recorded_plant_of(args.plant)
     check_output(args.out, inputs=[*args.positives, *args.negative])
     pos = [read(f) for f in args.positives]
     neg = [read(f) for f in args.negative]
+    for demo, path in zip(pos + neg, [*args.positives, *args.negative]):
+        demo.source = recorded_path(path, args.paths_relative_to)   # the definition records its demos' paths
     kernel = {}
     if args.representation == "kernel":
         kernel = dict(representation="kernel", frequencies=args.frequencies, frequency_seed=args.frequency_seed,

@@ -9,16 +9,19 @@ DIR/<definition>.json, the same bytes as `learn` writes for the same demos.
 from __future__ import annotations
 
 from .. import registry
+from .helpers import add_paths_relative_to
 
 
 def add_arguments(p) -> None:
+    from ..definitions import CARTPOLE_K, NEGATIVE_WEIGHT, THETA_DOT_MAX
+
     p.add_argument("selection", metavar="SELECTION.csv", help="the subject's selection table (ergimit select)")
     p.add_argument("--definitions", nargs="+", default=None, metavar="NAME", choices=registry.ALL_DEFINITIONS,
                    help="definitions to learn, of " + ", ".join(registry.ALL_DEFINITIONS)
                         + " (default: every one the selection allows)")
-    p.add_argument("--negative-weight", type=float, default=0.5, help="gamma in (P - gamma N)/(1 - gamma)")
-    p.add_argument("--K", type=int, default=None, help="highest basis order per dimension (default 10)")
-    p.add_argument("--theta-dot-max", type=float, default=None, help="theta_dot half-width of the box (rad/s)")
+    p.add_argument("--negative-weight", type=float, default=NEGATIVE_WEIGHT, help="gamma in (P - gamma N)/(1 - gamma)")
+    p.add_argument("--K", type=int, default=CARTPOLE_K, help="highest basis order per dimension")
+    p.add_argument("--theta-dot-max", type=float, default=THETA_DOT_MAX, help="theta_dot half-width of the box (rad/s)")
     p.add_argument("--plant", default=None, metavar="PLANT.yaml|STUDY",
                    help="the plant the demos were recorded on (a plant YAML, a study folder or its study.yaml); "
                         "recorded in the definition, where reconstruct takes it from")
@@ -28,6 +31,7 @@ def add_arguments(p) -> None:
     p.add_argument("--frequency-seed", type=int, default=None, help="kernel: seed of the frequencies")
     p.add_argument("--bandwidth", default=None, help="kernel: bandwidth, one or one per feature (default: Scott's rule)")
     p.add_argument("--out-dir", required=True, metavar="DIR", help="folder for <definition>.json")
+    add_paths_relative_to(p)
 
 
 def run(args) -> int:
@@ -37,6 +41,7 @@ def run(args) -> int:
     from ..errors import InputError
     from ..study.select import EXPERT, EXPERT_DEFINITIONS, SUBJECT_DEFINITIONS, demo_paths, read_selection
     from ..trajectories import read_trajectory
+    from .helpers import parse_bandwidth, recorded_path, recorded_plant_of
 
     selection = read_selection(args.selection)
     plan = EXPERT_DEFINITIONS if selection.subject == EXPERT else SUBJECT_DEFINITIONS
@@ -49,14 +54,14 @@ def run(args) -> int:
         if allowed[name] is not None:
             raise InputError(f"{args.selection}: {selection.subject} cannot learn {name}: {allowed[name]}.")
     space = cartpole_features(args.theta_dot_max, args.K)
-    from .learn import recorded_plant_of
     plant = recorded_plant_of(args.plant)
     demos = {role: [read_trajectory(p) for p in demo_paths(args.selection, role)]
              for role in {r for name in names for r in plan[name]}}
+    for role, trajectories in demos.items():      # the definitions record their demos' paths
+        for demo, path in zip(trajectories, demo_paths(args.selection, role)):
+            demo.source = recorded_path(path, args.paths_relative_to)
     kernel = {}
     if args.representation == "kernel":
-        from .learn import parse_bandwidth
-
         kernel = dict(representation="kernel", frequencies=args.frequencies, frequency_seed=args.frequency_seed,
                       bandwidth=parse_bandwidth(args.bandwidth))
     out = Path(args.out_dir)

@@ -3,12 +3,8 @@
 
 import sys
 
-from .controller_options import add_controller_arguments, check_duration, check_seed, controller_config
+from .helpers import add_controller_arguments, check_duration, check_seed, controller_config
 
-# Memory a reconstruction keeps per simulated second (measured: tracemalloc peak of 2 s and 8 s runs of the
-# upright task, 145.9 kB and 163.1 kB, i.e. 2.9 kB/s; rounded up). A run is refused when its estimate exceeds
-# the memory available, before anything is allocated.
-BYTES_PER_SECOND = 4096
 
 
 def recorded_plant(task: str):
@@ -48,7 +44,8 @@ def run(args) -> int:
     from ..errors import InputError
     from ..control.sac import feature_indices
     from ..systems import load_plant, plant_from_dict
-    from ..trajectories import check_output, write_trajectory
+    from ..trajectories import write_trajectory
+    from ..fileio import check_output
 
     check_seed(args.seed)
     check_duration(args.duration)

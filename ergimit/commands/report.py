@@ -26,10 +26,10 @@ def add_arguments(p) -> None:
 def run(args) -> int:
     from ..reports.html import banner, subject_page
     from ..study.format import read_study_file
+    from ..fileio import atomic_write_text
     from ..study.results import read_metric_rows
     from ..study.select import read_selection
-    from ..trajectories import atomic_write_text
-    from .report_index import participants
+    from .helpers import participants
 
     study = read_study_file(args.study)
     selection = read_selection(args.selection)

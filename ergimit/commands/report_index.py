@@ -31,21 +31,6 @@ def add_arguments(p) -> None:
     p.add_argument("--out", required=True, metavar="index.html")
 
 
-def participants(folder) -> tuple[str, dict | None]:
-    """("simulated", calibration.json) with a calibration folder, else ("recorded", None)."""
-    import json
-    from pathlib import Path
-
-    from ..errors import InputError
-
-    if not folder:
-        return "recorded", None
-    path = Path(folder) / "calibration.json"
-    try:
-        return "simulated", json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as exc:
-        raise InputError(f"{path}: cannot read the calibration report ({exc}).") from None
-
 
 def run(args) -> int:
     import json
@@ -57,9 +42,9 @@ def run(args) -> int:
     from ..errors import InputError
     from ..reports.html import banner, index_page, subject_page
     from ..study.format import read_study
+    from ..fileio import atomic_write_text
     from ..study.results import read_metric_rows
     from ..study.select import EXPERT, read_selection
-    from ..trajectories import atomic_write_text
 
     selections = [read_selection(p) for p in args.selection]
     linked = {Path(p).stem for p in args.pages}
@@ -71,6 +56,8 @@ def run(args) -> int:
     if unknown:
         raise InputError(f"--figures {unknown[0]}: not a figure of the registry (ergimit/registry.py FIGURES).")
     values = pd.read_csv(args.values, keep_default_na=False, na_values=[""])
+    from .helpers import participants
+
     kind, calibration = participants(args.calibration)
     example = json.loads(Path(args.example).read_text()) if args.example else None
     study = read_study(args.study)

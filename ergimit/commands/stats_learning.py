@@ -17,11 +17,11 @@ def add_arguments(p) -> None:
 
 def run(args) -> int:
     from ..errors import InputError
-    from ..stats import format_table
+    from ..fileio import format_table
     from ..stats.learning import attempt_table, learning
     from ..study.format import read_study
-    from ..trajectories import atomic_write_text
-    from .stats import validated_subjects
+    from ..fileio import atomic_write_text
+    from .helpers import validated_subjects
 
     subjects = validated_subjects(args.validated)
     study = read_study(args.study)

@@ -21,7 +21,8 @@ from scipy.ndimage import median_filter
 
 from ..errors import InputError
 from ..evaluation import first_success, success_time
-from ..trajectories import Trajectory, atomic_write_text, format_rows
+from ..trajectories import Trajectory
+from ..fileio import atomic_write_text, format_rows
 from .format import attempt_trajectory, read_study
 from .import_ros import read_ros_export
 from .simulate import Participant
@@ -278,9 +279,11 @@ def study_skill(study) -> pd.Series:
 # ---------------------------------------------------------------------------------------------
 
 
-def calibration_report(study_dir: str | Path, out_dir: str | Path, real: str | Path | None = None) -> dict:
+def calibration_report(study_dir: str | Path, out_dir: str | Path, real: str | Path | None = None,
+                       shown_as: str | None = None) -> dict:
     """Measure a simulated study against the targets; write calibration.md/.json, attempts.csv, figures (PNG and
-    PDF, drawn by ergimit/figures/calibration.py)."""
+    PDF, drawn by ergimit/figures/calibration.py). The report names the study `shown_as` (default: `study_dir` as
+    given)."""
     from ..figures.calibration import learning_figure, population_figure, skilled_figure
     from ..figures.style import savefig
 
@@ -300,7 +303,7 @@ def calibration_report(study_dir: str | Path, out_dir: str | Path, real: str | P
                "skilled": savefig(skilled_figure(skilled, reference, results, COMPARED),
                                   out / "calibration_skilled")[0]}
     _write_attempts(table, out / "calibration_attempts.csv")
-    report = {"study": str(study_dir), "study_name": study.name, "real": real_name, "stats": stats,
+    report = {"study": str(study_dir) if shown_as is None else shown_as, "study_name": study.name, "real": real_name, "stats": stats,
               "targets": results, "figures": {k: v.name for k, v in figures.items()}}
     atomic_write_text(out / "calibration.json", json.dumps(report, indent=1, default=float) + "\n")
     atomic_write_text(out / "calibration.md", _markdown(report))

@@ -1,7 +1,7 @@
 """Both outcomes of every demonstration, reconstruction and baseline run: results/metrics.csv (the results contract)."""
 
 
-rule evaluate:
+rule metrics:
     input:
         tables=[selection_table(s) for s in ALL_SUBJECTS],
         demos=[f"{R}/selection/{s}/demos" for s in ALL_SUBJECTS],
@@ -14,7 +14,7 @@ rule evaluate:
         features=FEATURES,
         gap=GAP,
     log:
-        f"{LOGS}/evaluate.log",
+        f"{LOGS}/metrics.log",
     conda:
         ENV
     shell:
@@ -22,7 +22,7 @@ rule evaluate:
         " --baselines {input.baselines} --study {input.study} {params.features} --gap {params.gap} --out {output} > {log} 2>&1"
 
 
-use rule evaluate as evaluate_replicate with:
+use rule metrics as metrics_replicate with:
     input:
         tables=[selection_table(s) for s in ALL_SUBJECTS],
         demos=[f"{R}/selection/{s}/demos" for s in ALL_SUBJECTS],
@@ -32,4 +32,4 @@ use rule evaluate as evaluate_replicate with:
     output:
         f"{R}/replicate/metrics.csv",
     log:
-        f"{LOGS}/evaluate_replicate.log",
+        f"{LOGS}/metrics_replicate.log",
