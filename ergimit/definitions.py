@@ -10,7 +10,7 @@ this and are used as given. A definition is a JSON file: domain, features, K, ph
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -24,33 +24,77 @@ FORMAT = "ergimit-task-definition/1"
 
 @dataclass(frozen=True)
 class FeatureSpace:
-    """Which state columns span the task's feature space, their box and which of them wrap around."""
+    """The task's feature space: state columns, or the features of a map a system names (`map`), their
+    box and which of them wrap around.
+
+    With `map` set, the features are y(x) of the system's `FeatureMap` of that name (an arm's end
+    effector): a definition records the map's name, and `bind(plant)` rebuilds it from the system
+    (on any machine) before trajectories are read in that space.
+    """
 
     names: tuple[str, ...]
     lo: tuple[float, ...]
     hi: tuple[float, ...]
     periodic: tuple[bool, ...]
     K: int
+    map: str | None = None
+    plant: object = field(default=None, compare=False, repr=False)   # the system whose map this is (bind)
 
     @property
     def basis(self) -> Basis:
         return Basis(self.lo, self.hi, self.K, self.names)
 
+    def bind(self, plant) -> "FeatureSpace":
+        """This space with its feature map taken from `plant` (refused in one sentence if it names none such)."""
+        if self.map is None:
+            return self
+        try:
+            fmap = plant.feature_map(self.map)
+        except KeyError:
+            named = ", ".join(m.name for m in plant.feature_maps) or "none"
+            raise InputError(f"the feature space is the feature map {self.map!r}, which the {plant.name} system does "
+                             f"not name (its feature maps: {named}).") from None
+        if fmap.names != self.names:
+            raise InputError(f"the feature map {self.map!r} of the {plant.name} system gives "
+                             f"{', '.join(fmap.names)}, not the definition's {', '.join(self.names)}.")
+        return replace(self, plant=plant)
+
+    @property
+    def feature_map(self):
+        """The bound system's FeatureMap (None for state columns)."""
+        if self.map is None:
+            return None
+        if self.plant is None:
+            raise InputError(f"the features {', '.join(self.names)} are the feature map {self.map!r} of a system; "
+                             f"give the system (--plant) that names it.")
+        return self.plant.feature_map(self.map)
+
     def features(self, traj: Trajectory) -> np.ndarray:
         """The trajectory's feature samples (N, n), periodic features wrapped into [lo, hi)."""
-        missing = [n for n in self.names if n not in traj.state_names]
+        needed = self.names if self.map is None else self.plant.state_names if self.plant is not None else ()
+        fmap = self.feature_map
+        missing = [n for n in needed if n not in traj.state_names]
         if missing:
             raise InputError(f"{traj.source or 'trajectory'}: has no state {', '.join(missing)} "
                              f"needed by the feature space {', '.join(self.names)}.")
+        if fmap is not None:
+            X = np.column_stack([traj.column(n) for n in self.plant.state_names])
+            values = fmap.values(X, self.plant._p())
+            columns = dict(zip(self.names, values.T))
+        else:
+            columns = {n: traj.column(n) for n in self.names}
         cols = []
         for name, lo, hi, wrap in zip(self.names, self.lo, self.hi, self.periodic):
-            v = traj.column(name)
+            v = columns[name]
             cols.append((v - lo) % (hi - lo) + lo if wrap else v)
         return np.column_stack(cols)
 
     def to_dict(self) -> dict:
-        return {"names": list(self.names), "lo": list(self.lo), "hi": list(self.hi),
-                "periodic": list(self.periodic), "K": self.K}
+        out = {"names": list(self.names), "lo": list(self.lo), "hi": list(self.hi),
+               "periodic": list(self.periodic), "K": self.K}
+        if self.map is not None:
+            out["map"] = self.map
+        return out
 
 
 def space_problem(names, lo, hi, periodic, K) -> str | None:
@@ -91,14 +135,25 @@ def cartpole_features(theta_dot_max: float | None = None, K: int | None = None) 
 
 
 def state_features(plant, names, K: int, boxes: dict | None = None) -> FeatureSpace:
-    """A feature space of states of `plant` by name: each state's box from `boxes` or the system's
-    `feature_box`, angles (the system's `angles`) periodic. Refused in one sentence naming the rule."""
+    """A feature space of states of `plant` by name, or of a feature map it names (by its features,
+    ``ee_x,ee_y``, or its name): each state's box from `boxes` or the system's `feature_box`, angles
+    (the system's `angles`) periodic. Refused in one sentence naming the rule."""
     names = tuple(names)
     boxes = dict(boxes or {})
+    fmap = plant.feature_map_of(names)           # ee_x,ee_y: the features of a map the system names
+    if fmap is None and len(names) == 1 and names[0] not in plant.state_names:
+        try:
+            fmap = plant.feature_map(names[0])     # or the map by its name (end_effector)
+        except KeyError:
+            pass
+    if fmap is not None:
+        return mapped_features(plant, fmap, K, boxes)
     bad = [n for n in names if n not in plant.state_names]
     if bad:
+        maps = "; ".join(f"{','.join(m.names)} (the feature map {m.name!r})" for m in plant.feature_maps)
         raise InputError(f"--features {','.join(names)}: {bad[0]!r} is not a state of the {plant.name} system "
-                         f"({', '.join(plant.state_names)}).")
+                         f"({', '.join(plant.state_names)})" + (f" nor a feature map it names ({maps})" if maps else "")
+                         + ".")
     lo, hi = [], []
     for n in names:
         try:
@@ -113,6 +168,18 @@ def state_features(plant, names, K: int, boxes: dict | None = None) -> FeatureSp
     if problem:
         raise InputError(f"--features {','.join(names)}: {problem}.")
     return FeatureSpace(names, tuple(lo), tuple(hi), periodic, int(K))
+
+
+def mapped_features(plant, fmap, K: int, boxes: dict | None = None) -> FeatureSpace:
+    """The feature space of a system's feature map (boxes from `boxes` or the map's, its periodic features)."""
+    boxes = dict(boxes or {})
+    lo = tuple(float((boxes.get(n) or fmap.boxes[n])[0]) for n in fmap.names)
+    hi = tuple(float((boxes.get(n) or fmap.boxes[n])[1]) for n in fmap.names)
+    periodic = tuple(n in fmap.periodic for n in fmap.names)
+    problem = space_problem(fmap.names, lo, hi, periodic, K)
+    if problem:
+        raise InputError(f"--features {','.join(fmap.names)}: {problem}.")
+    return FeatureSpace(fmap.names, lo, hi, periodic, int(K), fmap.name, plant)
 
 
 @dataclass
@@ -151,6 +218,7 @@ class TaskDefinition:
             f = spec["features"]
             names, lo, hi = tuple(map(str, f["names"])), tuple(map(float, f["lo"])), tuple(map(float, f["hi"]))
             periodic, K = tuple(f["periodic"]), f["K"]
+            fmap = f.get("map")
             phi_k = np.asarray(spec["phi_k"], float)
         except KeyError as exc:
             raise InputError(f"{path}: malformed task definition (missing field {exc}).") from None
@@ -161,9 +229,11 @@ class TaskDefinition:
         problem = space_problem(names, lo, hi, periodic, K)
         if problem is None and not all(isinstance(v, bool) for v in periodic):
             problem = f"periodic must be true or false for each dimension, got {list(periodic)!r}"
+        if problem is None and fmap is not None and not (isinstance(fmap, str) and fmap):
+            problem = f"map must name a feature map of a system, got {fmap!r}"
         if problem:
             raise InputError(f"{path}: features: {problem}.")
-        space = FeatureSpace(names, lo, hi, periodic, int(K))
+        space = FeatureSpace(names, lo, hi, periodic, int(K), fmap)
         n = len(names)
         if phi_k.shape != ((space.K + 1) ** n,):
             raise InputError(f"{path}: phi_k has {phi_k.size} coefficients; K = {space.K} in {n} "

@@ -232,8 +232,11 @@ def _axis(plant, name: str, source: str):
     return names.index(name), names.index(lim.velocity), plant.input_names.index(lim.input), float(lim.bound)
 
 
-def pack(safety: SafetySet | None, plant, spec_len: int, feat_idx, source: str = "safety") -> dict:
+def pack(safety: SafetySet | None, plant, spec_len: int, feat_idx, source: str = "safety", feature_map=None) -> dict:
     """The safety fields of a `records.Task`: keep-out rows (KEEP_OUT) and the learned avoid set."""
+    if feature_map is not None and safety is not None and safety.learned is not None:
+        raise InputError(f"{source}: a learned avoid set needs features that are positions of a double integrator; "
+                         f"the feature map {feature_map.name!r} is not one.")
     rows = []
     for s in (safety.keep_out if safety else ()):
         if isinstance(s, Disc):

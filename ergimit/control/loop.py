@@ -44,22 +44,124 @@ def system_f(x, u, p, out):  # bound to a system's compiled f in each specialisa
 system_dfdx = system_h = system_f
 
 
-def specialise(cls) -> SimpleNamespace:
-    """The loops of this module compiled for the system class `cls` (its f, dfdx and h), once per process."""
-    key = cls.kernel_key()
+def map_y(x, p, out):  # bound to a feature map's compiled y in a mapped specialisation
+    raise NotImplementedError("compile the loops for a feature map with specialise(SystemClass, feature_map)")
+
+
+map_jac = map_y
+
+
+def specialise(cls, feature_map=None) -> SimpleNamespace:
+    """The loops of this module compiled for the system class `cls` (its f, dfdx and h), once per process.
+
+    With a `feature_map` (`ergimit.systems.FeatureMap`) the task's features are y(x): the loops read
+    the basis at y (`features_at`) and pull its gradient and curvature back through dy/dx (the
+    `_mapped` variants replace the identity helpers, which read states by the task's feat_idx).
+    """
+    key = cls.kernel_key() if feature_map is None else f"{cls.kernel_key()}__{feature_map.key()}"
     found = _SPECIALISED.get(key)
     if found is not None:
         return found
     scope = dict(globals())
     scope.update(system_f=cls.f, system_dfdx=cls.dfdx, system_h=cls.h)
+    templates = dict(_TEMPLATES)
+    if feature_map is not None:
+        scope.update(map_y=feature_map.y, map_jac=feature_map.jac)
+        for name in list(templates):
+            if name + "_mapped" in templates:
+                templates[name] = templates[name + "_mapped"]
     compiled = {}
-    for name, (fn, inline) in _TEMPLATES.items():
+    for name, (fn, inline) in templates.items():
+        if name.endswith("_mapped"):
+            continue
         copy = types.FunctionType(fn.__code__, scope, name, fn.__defaults__, fn.__closure__)
         copy.__qualname__ = f"{name}__{key}"
         copy.__doc__ = fn.__doc__
         compiled[name] = scope[name] = njit(cache=True, inline="always" if inline else "never")(copy)
-    found = _SPECIALISED[key] = SimpleNamespace(system=cls, key=key, **compiled)
+    found = _SPECIALISED[key] = SimpleNamespace(system=cls, key=key, feature_map=feature_map, **compiled)
     return found
+
+
+def features(feature_map, X, p, feat_idx=None) -> np.ndarray:
+    """The task features of the states X (rows, n_states): y(x) of the map, or the columns feat_idx."""
+    X = np.atleast_2d(np.asarray(X, float))
+    return X[:, np.asarray(feat_idx)] if feature_map is None else feature_map.values(X, p)
+
+
+# ---------------------------------------------------------------------------------------------
+# Features: the point the basis reads and the pull-back of its gradient and curvature. The identity
+# variants read states by feat_idx (the study's case, unchanged arithmetic); the _mapped variants
+# replace them in a specialisation to a feature map (y, J = dy/dx), with feat_idx = 0..n-1 on y.
+# ---------------------------------------------------------------------------------------------
+
+
+@_template(inline=True)
+def features_at(x, p, y):
+    """The vector the basis reads at state x: x itself (its features are states, by feat_idx)."""
+    return x
+
+
+@_template(inline=True)
+def features_at_mapped(x, p, y):
+    """The vector the basis reads at state x: the features y(x), written into y."""
+    map_y(x, p, y)
+    return y
+
+
+@_template(inline=True)
+def add_feature_gradient(x, p, g, feat_idx, scale, lx, Jf):
+    """lx += scale * (d/dx of the features)^T g: the states feat_idx take g."""
+    for i in range(feat_idx.shape[0]):
+        lx[feat_idx[i]] += scale * g[i]
+
+
+@_template(inline=True)
+def add_feature_gradient_mapped(x, p, g, feat_idx, scale, lx, Jf):
+    """lx += scale * J^T g, J = dy/dx at x (into the scratch Jf)."""
+    map_jac(x, p, Jf)
+    for c in range(lx.shape[0]):
+        acc = 0.0
+        for i in range(g.shape[0]):
+            acc += Jf[i, c] * g[i]
+        lx[c] += scale * acc
+
+
+@_template(inline=True)
+def ergodic_grad_hess(x, p, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, work, g,
+                      H, V, y, Jf, ly, lyy):
+    """lx, lxx += the ergodic term's gradient and positive semidefinite curvature at the features of x."""
+    _ergodic_grad_hess(x, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, work, g, H,
+                       V)
+
+
+@_template(inline=True)
+def ergodic_grad_hess_mapped(x, p, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t,
+                             work, g, H, V, y, Jf, ly, lyy):
+    """As ergodic_grad_hess, in the features y(x): lx += J^T l_y, lxx += J^T P J (Gauss-Newton: the map's
+    own curvature is left out, so the state weight stays positive semidefinite)."""
+    n = y.shape[0]
+    ns = x.shape[0]
+    map_y(x, p, y)
+    map_jac(x, p, Jf)
+    for i in range(n):
+        ly[i] = 0.0
+        for j in range(n):
+            lyy[i, j] = 0.0
+    _ergodic_grad_hess(y, feat_idx, lo, L, periodic, inv_hd, w, dt, ly, lyy, z, dz, cos_t, dsin_t, d2_t, work, g, H, V)
+    for c in range(ns):
+        acc = 0.0
+        for i in range(n):
+            acc += Jf[i, c] * ly[i]
+        lx[c] += acc
+    for a in range(ns):
+        for b in range(ns):
+            acc = 0.0
+            for i in range(n):
+                pj = 0.0
+                for j in range(n):
+                    pj += lyy[i, j] * Jf[j, b]
+                acc += Jf[i, a] * pj
+            lxx[a, b] += acc
 
 
 # ---------------------------------------------------------------------------------------------
@@ -147,6 +249,7 @@ def feedback_rollout_cost(p, U, dt, limits, task, walls, c_past, t_past, q, R, s
     tmp = np.empty(ns)
     ua = np.empty(m)
     uc = np.empty(m)
+    yb = np.empty(n)
     w_state, w_lo, w_hi, w_weight = walls
     wd = 2.0 * q * eta / (t_past + N * dt)  # running density term, see adjoint
     for j in range(start, N):
@@ -163,7 +266,7 @@ def feedback_rollout_cost(p, U, dt, limits, task, walls, c_past, t_past, q, R, s
         Uact[j, :] = ua
         Jp[j + 1] = Jp[j] + dt * running_cost(X[j], ua, R, w_state, w_lo, w_hi, w_weight)
         rk4(X[j], ua, p, dt, X[j + 1], k1, k2, k3, k4, tmp)
-        basis.cos_table(X[j + 1], feat_idx, lo, L, periodic, inv_hd, cos_t)
+        basis.cos_table(features_at(X[j + 1], p, yb), feat_idx, lo, L, periodic, inv_hd, cos_t)
         for r in range(M):
             ckp[j + 1, r] = ckp[j, r]
         if wd != 0.0:
@@ -213,19 +316,20 @@ def adjoint(p, X, Uact, dt, task, ck, t_past, q, walls, rho):
     g = np.empty(n)
     lx = np.empty(ns)
     A = np.empty((ns, ns))
+    yb = np.empty(n)
+    Jf = np.empty((n, ns))
     no_hessian = np.empty((0, 0))
     rho[N, :] = 0.0
     for j in range(N, 0, -1):
         x = X[j]
         for i in range(ns):
             lx[i] = 0.0
-        basis.tables(x, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
+        basis.tables(features_at(x, p, yb), feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
         wx = w
         if eta != 0.0 and basis.value(phi, cos_t, dsin_t, work) < 0.0:
             wx = wneg
         basis.gradient(wx, cos_t, dsin_t, work, g)
-        for i in range(n):
-            lx[feat_idx[i]] += g[i]
+        add_feature_gradient(x, p, g, feat_idx, 1.0, lx, Jf)
         add_walls_gradient(x, w_state, w_lo, w_hi, w_weight, 1.0, lx, no_hessian, False)
         system_dfdx(x, Uact[j - 1], p, A)
         vec_tmul_add(A, rho[j], lx, 1.0, lx)
@@ -375,8 +479,12 @@ def ilqr_refine(p, x0, U, dt, limits, task, walls, c_past, t_past, q, ctl, X, Ua
     ysc = np.empty(m)
     Vx = np.zeros(ns)
     Vxx = np.zeros((ns, ns))
-    _ergodic_grad_hess(X[N], feat_idx, lo, L, periodic, inv_hd, w, dt, Vx, Vxx, z, dz, cos_t, dsin_t, d2_t, work, g,
-                       H, V)
+    yb = np.empty(n)
+    Jf = np.empty((n, ns))
+    ly = np.empty(n)
+    lyy = np.empty((n, n))
+    ergodic_grad_hess(X[N], p, feat_idx, lo, L, periodic, inv_hd, w, dt, Vx, Vxx, z, dz, cos_t, dsin_t, d2_t, work, g,
+                      H, V, yb, Jf, ly, lyy)
     A = np.empty((ns, ns))
     B = np.empty((ns, m))
     fx = np.empty((ns, ns))
@@ -407,8 +515,8 @@ def ilqr_refine(p, x0, U, dt, limits, task, walls, c_past, t_past, q, ctl, X, Ua
             for r in range(ns):
                 lxx[i, r] = 0.0
         if j > 0:
-            _ergodic_grad_hess(x, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, work,
-                               g, H, V)
+            ergodic_grad_hess(x, p, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t,
+                              work, g, H, V, yb, Jf, ly, lyy)
         add_walls_gradient(x, w_state, w_lo, w_hi, w_weight, dt, lx, lxx, True)
         discrete_jacobians(x, Uact[j], p, dt, A, B, fx, hm, fxfx, fxh)
         # Q = l + the value function carried back one step through x_{j+1} = A dx + B du
@@ -493,6 +601,7 @@ def closed_loop(p, x0, n_steps, dt, U0, limits, task, walls, ctl, X_out, U_out, 
     Uh = np.empty((N, m))
     ckh = np.empty((N + 1, M))
     Jh = np.empty(N + 1)
+    yb = np.empty(task.inv_hd.shape[0])
     n_sac = 0
     n_ilqr = 0
     T = N * dt
@@ -518,7 +627,7 @@ def closed_loop(p, x0, n_steps, dt, U0, limits, task, walls, ctl, X_out, U_out, 
             row = step * substeps + sub
             U_out[row, :] = ua
             rk4(X_out[row], ua, p, h, X_out[row + 1], k1, k2, k3, k4, tmp)
-            update_memory(X_out[row + 1], task, c_past, t_past, h)
+            update_memory(features_at(X_out[row + 1], p, yb), task, c_past, t_past, h)
             t_past += h
             eps_out[row] = ergodic_metric(c_past, phi, Lam)
         for j in range(N - 1):

@@ -94,7 +94,8 @@ def make_task(definition: TaskDefinition, feat_idx, density_weight: float = 0.0,
     feat_idx = np.asarray(feat_idx, np.int64)
     M = basis.Lambda_k.shape[0]
     if safety:
-        sets = cbf.pack(safety, plant, M, feat_idx)
+        sets = cbf.pack(safety, plant, M, feat_idx, feature_map=None if plant is None else
+                        feature_map_of(definition, plant))
     else:
         sets = cbf.pack(None, None, M, feat_idx)
     return records.Task(feat_idx, np.asarray(space.lo, float), basis.L.copy(), np.asarray(space.periodic, np.bool_),
@@ -114,13 +115,26 @@ def controller_record(cfg: SACConfig, n_inputs: int) -> records.Controller:
 
 
 def feature_indices(definition: TaskDefinition, plant) -> np.ndarray:
-    """Which states the definition's features are (refused in one sentence if they are not the plant's)."""
+    """Which states the definition's features are, or 0..n-1 over the features y(x) of a feature map the
+    plant names (refused in one sentence if they are neither)."""
+    space = definition.space
+    if space.map is not None:
+        try:
+            space.bind(plant)
+        except Exception as exc:   # InputError: its sentence, without the file (the caller names it)
+            raise ValueError(str(exc).rstrip(".")) from None
+        return np.arange(len(space.names), dtype=np.int64)
     names = plant.state_names
     try:
-        return np.array([names.index(n) for n in definition.space.names], np.int64)
+        return np.array([names.index(n) for n in space.names], np.int64)
     except ValueError:
-        raise ValueError(f"the definition's features {definition.space.names} are not states of the "
+        raise ValueError(f"the definition's features {space.names} are not states of the "
                          f"{plant.name} system ({', '.join(names)})") from None
+
+
+def feature_map_of(definition: TaskDefinition, plant):
+    """The plant's FeatureMap the definition's features are (None: they are states)."""
+    return None if definition.space.map is None else plant.feature_map(definition.space.map)
 
 
 def reconstruct(definition: TaskDefinition, plant, duration: float, seed: int = 0,
@@ -155,7 +169,7 @@ def reconstruct(definition: TaskDefinition, plant, duration: float, seed: int = 
     U = np.empty((rows, m))
     eps = np.empty(rows)
     task = make_task(definition, feat_idx, cfg.density_weight, safety, plant)
-    n_sac, _ = plant.kernels().closed_loop(plant._p(), x0, n_steps, cfg.dt, U0, limits, task, walls,
+    n_sac, _ = plant.kernels(feature_map_of(definition, plant)).closed_loop(plant._p(), x0, n_steps, cfg.dt, U0, limits, task, walls,
                                            controller_record(cfg, m), X, U, eps)
     t = np.arange(rows + 1) * (cfg.dt / cfg.substeps)
     u_rows = np.vstack([U, np.full((1, m), np.nan)])

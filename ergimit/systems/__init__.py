@@ -98,6 +98,51 @@ class Wall:
     hi: float
 
 
+@dataclass(frozen=True)
+class FeatureMap:
+    """Features y = y(x) of a system's state, with their Jacobian dy/dx: the space a task lives in.
+
+    ``features``: ``(name, unit)`` pairs of y; ``y(x, p, out)`` and ``jac(x, p, out)``: compiled
+    (``numba.njit``) functions writing y (n) and dy/dx (n x n_states) into out, reading the system's
+    parameter vector p; ``boxes``: the default (lo, hi) of each feature; ``periodic``: the features
+    that wrap around. A definition records the map by ``name``; `reconstruct` rebuilds it from the
+    system that names it (`System.feature_maps`). The controller's cost is ergodic in y: its
+    gradient is pulled back as J^T grad_y, its curvature as the Gauss-Newton J^T P J.
+    """
+
+    name: str
+    features: tuple
+    y: object
+    jac: object
+    boxes: dict
+    periodic: tuple = ()
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(f[0] for f in self.features)
+
+    def values(self, X, p) -> np.ndarray:
+        """y at each row of the states X (rows, n_states) -> (rows, n_features)."""
+        X = np.atleast_2d(np.asarray(X, float))
+        out = np.empty((len(X), len(self.features)))
+        for i in range(len(X)):
+            self.y(np.ascontiguousarray(X[i]), p, out[i])
+        return out
+
+    def jacobian(self, x, p) -> np.ndarray:
+        """dy/dx at one state x (n_features x n_states)."""
+        x = np.ascontiguousarray(x, dtype=float)
+        out = np.empty((len(self.features), x.shape[0]))
+        self.jac(x, p, out)
+        return out
+
+    def key(self) -> str:
+        """Names the compiled loops specialised to this map: its name and a hash of the file of its y."""
+        path = inspect.getsourcefile(getattr(self.y, "py_func", self.y))
+        digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()[:12] if path else "nosource"
+        return f"{self.name}_{digest}"
+
+
 class System:
     """A control-affine system x_dot = g(x) + h(x) u, stated by one class (see docs/engine.md, "Adding a system").
 
@@ -116,7 +161,8 @@ class System:
     and as methods: ``params`` (a property: the vector p the compiled functions read), ``input_limits(space,
     bounds)`` (one `InputLimit` per input), ``walls(space, config, bounds)`` (soft `Wall` s), and
     ``start()`` (the default start, or None if a run must be given one) and, optionally,
-    ``feature_box(name)`` (the default box of a state used as a feature).
+    ``feature_box(name)`` (the default box of a state used as a feature) and ``feature_maps``
+    (`FeatureMap` s: features that are other functions of the state, e.g. an arm's end effector).
     """
 
     name: str = ""
@@ -125,6 +171,7 @@ class System:
     angles: tuple = ()
     perturbed: tuple = ()
     success: dict | None = None  # a success set, if the system has one: {state: half-width about 0} (angles wrapped)
+    feature_maps: tuple = ()     # FeatureMap s the system names (task spaces other than its states)
     f = dfdx = h = None
 
     # -- what the controller reads ---------------------------------------------------------
@@ -164,6 +211,18 @@ class System:
         """The default (lo, hi) of a state used as a feature (`learn --features`); a system may state none."""
         raise KeyError(name)
 
+    def feature_map(self, name: str) -> FeatureMap:
+        """The feature map the system names `name`, or the one whose features are `name` ("ee_x,ee_y")."""
+        for fmap in self.feature_maps:
+            if name == fmap.name or name == ",".join(fmap.names):
+                return fmap
+        raise KeyError(name)
+
+    def feature_map_of(self, names) -> FeatureMap | None:
+        """The feature map whose features are `names` (in its order), None if the system names none such."""
+        names = tuple(names)
+        return next((m for m in self.feature_maps if m.names == names), None)
+
     def perturbed_start(self, rng: np.random.Generator, spread: float) -> np.ndarray:
         """The default start with each state of `perturbed` moved by U(-spread, spread), drawn from rng in order."""
         x0 = self.start()
@@ -174,11 +233,12 @@ class System:
             x0[self.state_names.index(name)] += rng.uniform(-spread, spread)
         return x0
 
-    def kernels(self):
-        """The controller's and the simulator's compiled loops specialised to this system's functions."""
+    def kernels(self, feature_map: FeatureMap | None = None):
+        """The controller's and the simulator's compiled loops specialised to this system's functions
+        (and, with `feature_map`, to a task space of mapped features)."""
         from ..control.loop import specialise
 
-        return specialise(type(self))
+        return specialise(type(self), feature_map)
 
     # -- numpy interface -------------------------------------------------------------------
 
@@ -324,6 +384,62 @@ def system_problem(system: System) -> str | None:
                     f"finite differences give {fd[i, j]:.6g} at x = {np.round(x, 3).tolist()}")
         if not np.allclose(fx, f0 + hm @ u, rtol=1e-9, atol=1e-9 * max(1.0, np.abs(fx).max())):
             return "f is not control-affine with input matrix h: f(x, u) - f(x, 0) differs from h(x) u"
+    for fmap in system.feature_maps:
+        problem = feature_map_problem(system, fmap, base)
+        if problem:
+            return problem
+    return None
+
+
+def feature_map_problem(system: System, fmap: FeatureMap, base=None) -> str | None:
+    """What is wrong with one of a system's feature maps (None if nothing): names, boxes, compiled y and
+    jac writing arrays of their shapes (bounds-checked), and jac against central finite differences of y."""
+    if not isinstance(fmap, FeatureMap):
+        return f"feature_maps must hold FeatureMap s, found a {type(fmap).__name__}"
+    label = f"feature map {fmap.name!r}"
+    names = fmap.names
+    if not fmap.name or not names or len(set(names)) != len(names):
+        return f"{label} needs a name and (name, unit) features that do not repeat"
+    if any(nm in system.state_names for nm in names):
+        return f"{label}: a feature must not be named as a state ({', '.join(n for n in names if n in system.state_names)})"
+    for nm in names:
+        box = fmap.boxes.get(nm) if isinstance(fmap.boxes, dict) else None
+        if box is None or len(box) != 2 or not (np.isfinite(box[0]) and np.isfinite(box[1]) and box[0] < box[1]):
+            return f"{label}: boxes must give each feature a finite (lo, hi) with lo < hi, {nm!r} has {box!r}"
+    bad = [a for a in fmap.periodic if a not in names]
+    if bad:
+        return f"{label}: periodic names {bad[0]!r}, which is not one of its features"
+    for fn in ("y", "jac"):
+        if not hasattr(getattr(fmap, fn), "py_func"):
+            return f"{label}: {fn} must be a compiled function (decorate it with numba's @njit)"
+    y_c, jac_c = (njit(boundscheck=True)(getattr(fmap, fn).py_func) for fn in ("y", "jac"))
+    n, k, p = system.n_states, len(names), system._p()
+    base = np.zeros(n) if base is None else np.asarray(base, float)
+    rng = np.random.default_rng(1)
+    for _ in range(3):
+        x = base + rng.normal(0.0, 0.3, n)
+        y, J = np.full(k, np.nan), np.full((k, n), np.nan)
+        try:
+            y_c(x, p, y)
+            jac_c(x, p, J)
+        except IndexError:
+            return f"{label}: y or jac writes outside its output (y: {k}, jac: {k} x {n} for {k} features of {n} states)"
+        except Exception as exc:
+            return f"{label}: y or jac failed at x = {np.round(x, 3).tolist()} ({type(exc).__name__}: {exc})"
+        if not (np.all(np.isfinite(y)) and np.all(np.isfinite(J))):
+            return f"{label}: y or jac leaves entries unset or not finite at x = {np.round(x, 3).tolist()}"
+        fd = np.empty((k, n))
+        for j in range(n):
+            e = np.zeros(n)
+            e[j] = 1e-6 * max(1.0, abs(x[j]))
+            a, b = np.empty(k), np.empty(k)
+            y_c(x + e, p, a)
+            y_c(x - e, p, b)
+            fd[:, j] = (a - b) / (2 * e[j])
+        if not np.allclose(J, fd, rtol=1e-4, atol=1e-5 * max(1.0, np.abs(fd).max())):
+            i, j = np.unravel_index(np.argmax(np.abs(J - fd)), J.shape)
+            return (f"{label}: jac disagrees with finite differences of y: d y[{i}] / d x[{j}] is {J[i, j]:.6g}, "
+                    f"finite differences give {fd[i, j]:.6g} at x = {np.round(x, 3).tolist()}")
     return None
 
 

@@ -15,7 +15,7 @@ import numpy as np
 from numba import njit
 
 from .. import fpmath as fp
-from . import InputLimit, System, Wall
+from . import FeatureMap, InputLimit, System, Wall
 
 
 @njit(cache=True)
@@ -53,6 +53,27 @@ def forward_kinematics(q1, q2, l1, l2, out, jac):
     jac[1, 1] = l2 * c12
 
 
+@njit(cache=True)
+def ee_y(x, p, out):
+    """The end effector (ee_x, ee_y) at the joint angles x[0], x[1] (p = [l1, l2, ...])."""
+    s1, c1 = fp.sincos(x[0])
+    s12, c12 = fp.sincos(x[0] + x[1])
+    out[0] = p[0] * c1 + p[1] * c12
+    out[1] = p[0] * s1 + p[1] * s12
+
+
+@njit(cache=True)
+def ee_jac(x, p, out):
+    """d(ee_x, ee_y)/dx (2 x 4): the kinematic Jacobian in the joints, 0 in the joint speeds."""
+    s1, c1 = fp.sincos(x[0])
+    s12, c12 = fp.sincos(x[0] + x[1])
+    out[:, :] = 0.0
+    out[0, 0] = -p[0] * s1 - p[1] * s12
+    out[0, 1] = -p[1] * s12
+    out[1, 0] = p[0] * c1 + p[1] * c12
+    out[1, 1] = p[1] * c12
+
+
 @dataclass(frozen=True)
 class TwoLinkArm(System):
     """Links l1, l2 (m); joints within [joint_lo, joint_hi] (rad) at |q_dot| <= speed_limit, |q_ddot| <= accel_limit."""
@@ -71,6 +92,16 @@ class TwoLinkArm(System):
     f = staticmethod(joint_f)
     dfdx = staticmethod(joint_dfdx)
     h = staticmethod(joint_h)
+
+    @property
+    def params(self) -> np.ndarray:
+        return np.array([self.l1, self.l2])
+
+    @property
+    def feature_maps(self):  # type: ignore[override]
+        reach = self.l1 + self.l2
+        return (FeatureMap("end_effector", (("ee_x", "m"), ("ee_y", "m")), ee_y, ee_jac,
+                           {"ee_x": (-reach, reach), "ee_y": (-reach, reach)}),)
 
     def start(self):
         return np.array([0.3, 1.2, 0.0, 0.0])
