@@ -1,7 +1,8 @@
 """`python -m ergimit evaluate RUN.csv [--plant PLANT.yaml] [--task TASK.json]`: a run's outcomes as JSON.
 
 For the cart-pole: success time and the ergodic metric against the true (upright) task, as in the
-study. With --task: also the ergodic metric against that definition, in its own feature space. Success
+study. With --task: also the ergodic metric against that definition, in its own feature space (state
+columns, or the feature map it records, rebuilt from the plant's system, e.g. an arm's end effector). Success
 time is reported only for a system that states a success set (`System.success`).
 """
 
@@ -44,6 +45,10 @@ def run(args) -> int:
             result["success_time_s"] = float(np.sum(np.diff(traj.t) * inside[:-1]))
     if args.task is not None:
         definition = TaskDefinition.load(args.task)
+        try:
+            definition = TaskDefinition(definition.space.bind(plant), definition.phi_k, definition.provenance)
+        except InputError as exc:
+            raise InputError(f"{args.task}: {exc}") from None
         result["task_ergodic_metric"] = ergodic_metric_of(traj, definition)
         result["task_features"] = list(definition.space.names)
     print(json.dumps(result, indent=1))

@@ -46,7 +46,7 @@ def run(args) -> int:
     from ..control.sac import reconstruct
     from ..definitions import TaskDefinition, cartpole_features, upright
     from ..errors import InputError
-    from ..control.sac import feature_indices
+    from ..control.sac import feature_indices, feature_map_of
     from ..systems import load_plant, plant_from_dict
     from ..trajectories import check_output, write_trajectory
 
@@ -65,11 +65,14 @@ def run(args) -> int:
             raise InputError(f"upright: the true task of the cart-pole; the plant {plant_path} is a {plant.name}.")
         definition = upright(cartpole_features())
     else:
-        definition = TaskDefinition.load(args.task, expect=cartpole_features() if plant.name == "cartpole" else None)
+        definition = TaskDefinition.load(args.task)
+        if plant.name == "cartpole" and not set(definition.space.names) <= set(plant.state_names):
+            TaskDefinition.load(args.task, expect=cartpole_features())   # names the cart-pole's feature space
         try:
             feature_indices(definition, plant)
         except ValueError as exc:
             raise InputError(f"{args.task}: {exc}.") from None
+        definition = TaskDefinition(definition.space.bind(plant), definition.phi_k, definition.provenance)
     if plant.start() is None:
         raise InputError(f"{plant_path}: the {plant.name} system states no default start, which reconstruct "
                          f"runs from; use the Python API (reconstruct(..., x0=...)).")
@@ -81,7 +84,7 @@ def run(args) -> int:
         from ..control.cbf import check_against, load_safety
 
         safety = load_safety(args.safety)
-        check_against(safety, plant, args.safety)
+        check_against(safety, plant, args.safety, feature_map_of(definition, plant))
     if args.duration >= 60:   # a long run says what it is doing before it starts
         print(f"ergimit reconstruct: running {args.duration:g} s of control into "
               f"{args.out} ...", file=sys.stderr, flush=True)

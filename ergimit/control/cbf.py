@@ -238,7 +238,28 @@ def pack(safety: SafetySet | None, plant, spec_len: int, feat_idx, source: str =
         raise InputError(f"{source}: a learned avoid set needs features that are positions of a double integrator; "
                          f"the feature map {feature_map.name!r} is not one.")
     rows = []
-    for s in (safety.keep_out if safety else ()):
+    if feature_map is not None:   # keep-outs over the features y(x): p1, p2 index y (loop.project_mapped_keep_outs)
+        for s in (safety.keep_out if safety else ()):
+            names = list(s.center if isinstance(s, Disc) else s.lo)
+            bad = [n for n in names if n not in feature_map.names]
+            if bad:
+                raise InputError(f"{source}: {bad[0]!r} is not a feature of the definition's feature map "
+                                 f"{feature_map.name!r} ({', '.join(feature_map.names)}); keep-outs of a task over "
+                                 f"mapped features are regions of those features.")
+            idx = [feature_map.names.index(n) for n in names]
+            if isinstance(s, Disc):
+                (_, c1), (_, c2) = list(s.center.items())
+                rows.append([DISC, idx[0], -1, -1, idx[1], -1, -1, c1, c2, s.radius, 0.0, safety.alpha, 1.0])
+            else:
+                c = [(s.lo[n] + s.hi[n]) / 2 for n in names]
+                r = [(s.hi[n] - s.lo[n]) / 2 for n in names]
+                two = len(names) == 2
+                rows.append([BOX, idx[0], -1, -1, idx[1] if two else -1, -1, -1, c[0], c[1] if two else 0.0, r[0],
+                             r[1] if two else 0.0, safety.alpha, 1.0])
+        safety_states = ()
+    else:
+        safety_states = safety.keep_out if safety else ()
+    for s in safety_states:
         if isinstance(s, Disc):
             (n1, c1), (n2, c2) = list(s.center.items())
             ax1, ax2 = _axis(plant, n1, source), _axis(plant, n2, source)
@@ -346,8 +367,12 @@ def load_safety(path) -> SafetySet:
     return safety_from_dict(spec, source=str(path))
 
 
-def check_against(safety: SafetySet, plant, source: str = "safety") -> None:
-    """Refuse keep-outs over states the plant cannot move (one sentence naming the file)."""
+def check_against(safety: SafetySet, plant, source: str = "safety", feature_map=None) -> None:
+    """Refuse keep-outs over states the plant cannot move, or over what is not a feature of the task's
+    feature map (one sentence naming the file)."""
+    if feature_map is not None:
+        pack(safety, plant, 1, np.arange(len(feature_map.names)), source, feature_map)
+        return
     for s in safety.keep_out:
         for name in (s.center if isinstance(s, Disc) else s.lo):
             _axis(plant, name, source)

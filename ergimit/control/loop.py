@@ -21,8 +21,11 @@ from numba import njit
 from .. import fpmath as fp
 from . import basis
 from .ilqr import _ergodic_grad_hess, _solve_spd
-from .kernels import (add_walls_gradient, ergodic_metric, has_safety_sets, mat_mul, mat_tmul_add, running_cost,
-                      safe_command, update_memory, vec_tmul_add)
+from . import cbf
+from ..systems import stopping_point
+from .kernels import (add_walls_gradient, ergodic_metric, has_safety_sets, limit_command, mat_mul, mat_tmul_add,
+                      running_cost, update_memory, vec_tmul_add)
+from .kernels import safe_command as _safe_command
 from .records import SAC_ILQR
 
 _TEMPLATES: dict = {}   # name -> (python function, inline)
@@ -164,6 +167,82 @@ def ergodic_grad_hess_mapped(x, p, feat_idx, lo, L, periodic, inv_hd, w, dt, lx,
             lxx[a, b] += acc
 
 
+@_template(inline=True)
+def safe_command(x, u, limits, task, has_sets, dt, out, p):
+    """The command that is applied (kernels.safe_command: limits, then keep-outs over states)."""
+    _safe_command(x, u, limits, task, has_sets, dt, out)
+
+
+@_template(inline=True)
+def safe_command_mapped(x, u, limits, task, has_sets, dt, out, p):
+    """The command that is applied: u within the limits, then projected onto the keep-outs over the features y(x)."""
+    limit_command(x, u, limits, dt, out)
+    if not has_sets:
+        return
+    m = u.shape[0]
+    lo = np.empty(m)
+    hi = np.empty(m)
+    limit_command(x, np.full(m, -np.inf), limits, dt, lo)
+    limit_command(x, np.full(m, np.inf), limits, dt, hi)
+    for _ in range(cbf.PASSES):
+        project_mapped_keep_outs(x, out, task.keep_outs, limits, p, task.inv_hd.shape[0], dt, lo, hi)
+
+
+@_template()
+def project_mapped_keep_outs(x, u, rows, limits, p, n_features, dt, lo, hi):
+    """One pass onto h(x_{k+1}) >= (1 - alpha) h(x_k) for keep-outs over the features y(x) (cbf's rule).
+
+    h = g(y(s)), s the state with each position an input limit moves at its stopping point (braking at
+    that limit; a row with accel = inf: at the position itself); dh/du_i = grad g . dy/ds_i . ds_i/du_i.
+    """
+    ns = x.shape[0]
+    m = u.shape[0]
+    xs = x.copy()
+    xn = x.copy()
+    y = np.empty(n_features)
+    J = np.empty((n_features, ns))
+    dsdu = np.zeros(m)
+    G = np.zeros(m)
+    for s in range(rows.shape[0]):
+        row = rows[s]
+        two = row.p2 >= 0
+        for i in range(m):
+            lim = limits[i]
+            dsdu[i] = 0.0
+            if lim.position >= 0 and lim.velocity >= 0:
+                a = lim.accel if row.accel < np.inf else np.inf
+                xs[lim.position] = stopping_point(x[lim.position], x[lim.velocity], a)
+                sn, ds = cbf._next_stop(x[lim.position], x[lim.velocity], u[i], a, dt)
+                xn[lim.position] = sn
+                dsdu[i] = ds
+        map_y(xs, p, y)
+        h0, _, _ = cbf._set_value(row, y[row.p1], y[row.p2] if two else 0.0)
+        map_y(xn, p, y)
+        map_jac(xn, p, J)
+        h1, gx, gy = cbf._set_value(row, y[row.p1], y[row.p2] if two else 0.0)
+        b = (1.0 - row.alpha) * h0
+        if h1 >= b:
+            continue
+        G2 = 0.0
+        for i in range(m):
+            lim = limits[i]
+            gi = 0.0
+            if lim.position >= 0 and lim.velocity >= 0:
+                gi = gx * J[row.p1, lim.position]
+                if two:
+                    gi += gy * J[row.p2, lim.position]
+                gi *= dsdu[i]
+            if (gi > 0.0 and u[i] >= hi[i]) or (gi < 0.0 and u[i] <= lo[i]):
+                gi = 0.0
+            G[i] = gi
+            G2 += gi * gi
+        if G2 <= 0.0:
+            continue
+        step = (b - h1) / G2
+        for i in range(m):
+            u[i] = min(max(u[i] + step * G[i], lo[i]), hi[i])
+
+
 # ---------------------------------------------------------------------------------------------
 # The plant step
 # ---------------------------------------------------------------------------------------------
@@ -262,7 +341,7 @@ def feedback_rollout_cost(p, U, dt, limits, task, walls, c_past, t_past, q, R, s
         else:
             for i in range(m):
                 uc[i] = U[j, i]
-        safe_command(X[j], uc, limits, task, has_sets, dt, ua)
+        safe_command(X[j], uc, limits, task, has_sets, dt, ua, p)
         Uact[j, :] = ua
         Jp[j + 1] = Jp[j] + dt * running_cost(X[j], ua, R, w_state, w_lo, w_hi, w_weight)
         rk4(X[j], ua, p, dt, X[j + 1], k1, k2, k3, k4, tmp)
@@ -387,7 +466,7 @@ def sac_plan(p, x0, U, dt, limits, task, walls, c_past, t_past, q, ctl, X, Uact,
         s = bu1 + alpha_d
         for i in range(m):
             u2[i] = (b[i] / R[i]) * s / (1.0 + bRb)
-        safe_command(X[j], u2, limits, task, has_sets, dt, u2)
+        safe_command(X[j], u2, limits, task, has_sets, dt, u2, p)
         dJ = 0.0
         norm = 0.0
         for i in range(m):
@@ -621,7 +700,7 @@ def closed_loop(p, x0, n_steps, dt, U0, limits, task, walls, ctl, X_out, U_out, 
                                    J, search)
             if ok:
                 n_ilqr += 1
-        safe_command(x, U[0], limits, task, has_sets, dt, ua)
+        safe_command(x, U[0], limits, task, has_sets, dt, ua, p)
         h = dt / substeps
         for sub in range(substeps):
             row = step * substeps + sub

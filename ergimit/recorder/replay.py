@@ -89,6 +89,11 @@ class Replay:
 def load_replay(folder, subject: str, set_: int, attempt: int, reconstruction=None) -> Replay:
     """The attempt (set_, attempt) of `subject` in a study folder, and a reconstruction file below it."""
     study = read_study(folder)
+    plant = study.config.get("plant")
+    system = plant.get("system", "cartpole") if isinstance(plant, dict) else "cartpole"
+    if system != "cartpole":
+        raise InputError(f"{Path(folder) / 'study.yaml'}: replay draws the cart-pole's attempts; this study's plant is "
+                         f"the system {system!r}.")
     frame = study.trials(subject)
     rows = frame[(frame["set"] == set_) & (frame["attempt"] == attempt)].reset_index(drop=True)
     if rows.empty:
