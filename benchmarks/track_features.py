@@ -23,34 +23,15 @@ import numpy as np
 from ergimit.control.sac import reconstruct
 from ergimit.definitions import cartpole_features, learn, state_features
 from ergimit.evaluation import success_time
-from ergimit.study.expert import expert_attempts
+from ergimit.synthetic import cartpole_track_task
 from ergimit.systems import CartPole
-from ergimit.trajectories import Trajectory
-
-
-def track_end_run(plant: CartPole, side: float, seconds: float = 30.0) -> Trajectory:
-    dt = 1.0 / plant.sample_rate
-    n = int(seconds * plant.sample_rate)
-    X = np.empty((n, 4))
-    U = np.full((n, 1), np.nan)
-    X[0] = plant.hanging
-    for i in range(n - 1):
-        x, v = X[i, 2], X[i, 3]
-        edge = side * (plant.track_half_length - 0.05)
-        room = side * (edge - x) - v * abs(v) / (2 * plant.accel_limit)   # braking room towards the end
-        u = side * 3.0 if room > 0.05 else -side * min(plant.accel_limit, abs(v) / dt) * np.sign(side * v)
-        U[i, 0] = plant.limit_command(v, u, dt)
-        X[i + 1] = plant.step(X[i], U[i], dt)
-    return Trajectory(np.arange(n) * dt, X, U, source=f"track end {side:+.0f}")
 
 
 def demos():
-    """(plant, positives, negatives): the expert's three optimal demos and the two track-end runs."""
-    plant = CartPole()
-    dt = 1.0 / plant.sample_rate
-    pos = [Trajectory(np.arange(len(s)) * dt, s, u[:, None], source=f"expert {a}")
-           for _, a, s, u in expert_attempts(plant, 0) if a <= 3]
-    return plant, pos, [track_end_run(plant, +1.0), track_end_run(plant, -1.0)]
+    """(plant, positives, negatives): the expert's three optimal demos and the two track-end runs
+    (`ergimit.synthetic.cartpole_track_task`)."""
+    task = cartpole_track_task()
+    return task.plant, task.positives, task.negatives
 
 
 def main(argv=None) -> int:

@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from ergimit import fpmath as fp
-from ergimit.systems import InputLimit, System, Wall
+from ergimit.systems import FeatureMap, InputLimit, System, Wall
 
 
 @njit(cache=True)
@@ -47,6 +47,23 @@ def h(x, p, out):
     out[2, 1] = 1.0
 
 
+@njit(cache=True)
+def ahead(x, p, out):           # a point 0.1 m ahead of the base: a feature map
+    s, c = fp.sincos(x[2])
+    out[0] = x[0] + 0.1 * c
+    out[1] = x[1] + 0.1 * s
+
+
+@njit(cache=True)
+def ahead_jac(x, p, out):
+    s, c = fp.sincos(x[2])
+    out[:, :] = 0.0
+    out[0, 0] = 1.0
+    out[0, 2] = -0.1 * s
+    out[1, 1] = 1.0
+    out[1, 2] = 0.1 * c
+
+
 @dataclass(frozen=True)
 class MyUnicycle(System):
     speed: float = 0.5
@@ -59,6 +76,8 @@ class MyUnicycle(System):
     f = staticmethod(f)
     dfdx = staticmethod(dfdx)
     h = staticmethod(h)
+    feature_maps = (FeatureMap("ahead", (("ahead_x", "m"), ("ahead_y", "m")), ahead, ahead_jac,
+                               {"ahead_x": (0.0, 2.0), "ahead_y": (0.0, 2.0)}),)
 
     def start(self):
         return np.array([1.0, 1.0, 0.0])
@@ -117,6 +136,9 @@ def test_an_unknown_system_is_refused_by_name(tmp_path):
     (("    out[1, 2] = u[0] * c\n", "    out[1, 2] = -u[0] * c\n"), "dfdx disagrees with finite differences of f"),
     (('InputLimit("v", self.speed), InputLimit("omega", self.turn)', 'InputLimit("v", self.speed),'),
      "input 'omega' needs exactly one InputLimit"),
+    (("    out[1, 2] = 0.1 * c\n", "    out[1, 2] = -0.1 * c\n"),
+     "feature map 'ahead': jac disagrees with finite differences of y"),
+    (("    out[1, 1] = 1.0\n    out[1, 2]", "    out[2, 1] = 1.0\n    out[1, 2]"), "feature map 'ahead': y or jac writes outside"),
 ])
 def test_a_broken_system_file_is_refused_in_one_sentence(tmp_path, capsys, mistake, rule):
     old, new = mistake

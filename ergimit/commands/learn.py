@@ -78,8 +78,9 @@ def add_arguments(p):
                    help="the plant the demos were recorded on (a plant YAML, a study folder or its study.yaml; "
                         "default: the study's cart-pole); recorded in the definition, where reconstruct takes it from")
     p.add_argument("--features", default=None, metavar="NAME,...",
-                   help="the states that span the feature space, by name (default: the cart-pole's theta,theta_dot); "
-                        "boxes from the system, angles periodic")
+                   help="the states that span the feature space, by name (default: the cart-pole's theta,theta_dot), "
+                        "or the features of a feature map the system names (the arm's ee_x,ee_y); boxes from the "
+                        "system, angles periodic")
     p.add_argument("--box", action="append", default=[], metavar="NAME=LO:HI",
                    help="the box of one feature (repeatable; overrides the system's)")
     p.add_argument("--out", required=True, metavar="TASK.json", help="task definition file to write")
