@@ -8,7 +8,8 @@
   joint space, with and without the keep-out disc declared as a safety set: per seed the disc entries,
   the smallest clearance and the coverage of the target square (share of its 10 x 10 cells clear of
   the disc that the end effector visits).
-- unicycle: the same measures for the base on its floor (features x, y).
+- unicycle: the same measures for the base on its floor (features x, y), learned keep-out only: its
+  inputs are speeds, so there is no braking room for a declared keep-out (control barrier) to act on.
 - cartpole: the four states as features, track barrier off (track_half_length 50 m): share of the run
   with |x| <= 4 m for the 4-D posneg against the (theta, theta_dot) posneg from the same demos. The 4-D
   basis has (K + 1)^4 terms: K = --K4 (4: 625 terms) rather than the study's 10 (14641), for time.
@@ -35,7 +36,7 @@ from ergimit.synthetic import arm_task, cartpole_track_task, unicycle_task
 SMALL_ROBOT = SACConfig(controller="sac", q=1000.0, dt=0.05, horizon=1.0)
 
 
-def run_task(task, seeds: int, duration: float, cfg: SACConfig = SMALL_ROBOT):
+def run_task(task, seeds: int, duration: float, cfg: SACConfig = SMALL_ROBOT, declare: bool = True):
     """{label: [(entries, clearance, coverage, wall s, run), ...]} per definition and keep-out choice."""
     space = state_features(task.plant, task.features, task.K)
     defs = {"posneg": learn(space, task.positives, task.negatives), "posonly": learn(space, task.positives)}
@@ -43,7 +44,7 @@ def run_task(task, seeds: int, duration: float, cfg: SACConfig = SMALL_ROBOT):
     keep_out = SafetySet(keep_out=(disc((cx, cy), r, task.features[:2]),), alpha=0.5)
     out = {}
     for label, definition in defs.items():
-        for declared in (False, True):
+        for declared in ((False, True) if declare else (False,)):
             key = f"{label}{' + declared keep-out' if declared else ''}"
             rows = []
             for seed in range(seeds):
@@ -79,7 +80,7 @@ def figure(task, results, path: Path) -> None:
 
     use_style()
     keys = [k for k in results if k.startswith("posneg")] + ["posonly"]
-    fig, axes = plt.subplots(1, len(keys) + 1, figsize=(3.2 * (len(keys) + 1), 3.4), sharex=True, sharey=True)
+    fig, axes = plt.subplots(1, len(keys) + 1, figsize=(3.0 * (len(keys) + 1), 3.6), sharex=True, sharey=True)
     (x0, x1), (y0, y1) = task.target
     cx, cy, r = task.disc
     panels = [("demos", None)] + [(k, results[k][0]) for k in keys]
@@ -93,7 +94,7 @@ def figure(task, results, path: Path) -> None:
             for d in task.negatives:
                 P = task.points(d)
                 ax.plot(P[:, 0], P[:, 1], lw=0.7, color="tab:red")
-            ax.set_title("demos (blue +, red -)")
+            ax.set_title("demos (blue: positive,\nred: negative)", fontsize=8)
         else:
             P = task.points(row[4])
             ax.plot(P[:, 0], P[:, 1], lw=0.7, color="k")
@@ -104,7 +105,7 @@ def figure(task, results, path: Path) -> None:
     pad = 0.15 * (x1 - x0)
     axes[0].set_xlim(x0 - pad, x1 + pad)
     axes[0].set_ylim(y0 - pad, y1 + pad)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.07, right=0.99, top=0.83, bottom=0.16, wspace=0.08)
     fig.savefig(path, dpi=130)
     plt.close(fig)
     print(f"wrote {path}")
@@ -141,10 +142,11 @@ def main(argv=None) -> int:
     ap.add_argument("--figures", type=Path, default=None)
     args = ap.parse_args(argv)
     only = args.only.split(",")
-    for name, make in (("arm", arm_task), ("unicycle", unicycle_task)):
+    # the unicycle's inputs are speeds: no position with braking room for a declared keep-out to act on
+    for name, make, declare in (("arm", arm_task, True), ("unicycle", unicycle_task, False)):
         if name in only:
             task = make()
-            results = run_task(task, args.seeds, args.duration)
+            results = run_task(task, args.seeds, args.duration, declare=declare)
             report(task, results)
             if args.figures is not None:
                 figure(task, results, args.figures / f"{task.name}-keep-out.png")

@@ -38,7 +38,7 @@ def test_every_feature_map_jacobian_matches_finite_differences(name):
 def test_the_arm_end_effector_map_is_its_forward_kinematics():
     arm = shipped("two_link_arm")()
     fmap = arm.feature_map("ee_x,ee_y")
-    assert fmap is arm.feature_map("end_effector") or fmap.name == "end_effector"
+    assert fmap == arm.feature_map("end_effector") and fmap.names == ("ee_x", "ee_y")
     for q in ([0.3, 1.2], [-1.0, 0.4], [2.0, -2.5]):
         p, J = arm.end_effector(q)
         x = np.array([*q, 0.2, -0.1])
@@ -106,24 +106,42 @@ def test_a_mapped_definition_records_its_map_and_is_rebuilt_from_the_system(tmp_
 def arm_definitions():
     task = arm_task()
     space = state_features(task.plant, task.features, task.K)
-    return task, learn(space, task.positives, task.negatives)
+    return task, learn(space, task.positives, task.negatives), learn(space, task.positives)
 
 
-@pytest.mark.parametrize("declared", [False, True], ids=["learned only", "declared keep-out"])
-def test_the_arm_learned_in_end_effector_coordinates_keeps_out_of_the_disc(arm_definitions, declared):
-    """The issue's claim on short runs (benchmarks/synthetic_tasks.py runs 10 seeds of 30 s): the posneg
-    definition in (ee_x, ee_y), reconstructed in joint space, never enters the disc, with and without
-    the disc declared as a keep-out."""
-    task, posneg = arm_definitions
+def _entries(task, definition, seed, duration, declared=False):
     cx, cy, r = task.disc
     safety = SafetySet(keep_out=(disc((cx, cy), r, task.features),), alpha=0.5) if declared else None
+    traj = reconstruct(definition, task.plant, duration, seed=seed, config=ARM_CONFIG, safety=safety).trajectory
+    return task.entries(traj)
+
+
+def test_the_arm_learned_in_end_effector_coordinates_keeps_out_of_the_disc_where_posonly_does_not(arm_definitions):
+    """posneg in (ee_x, ee_y), reconstructed in joint space, seeds 0 and 1, 15 s: no entry into the disc;
+    the posonly definition from the same positives enters it (benchmarks/synthetic_tasks.py: 10 of 10)."""
+    task, posneg, posonly = arm_definitions
     for seed in (0, 1):
-        traj = reconstruct(posneg, task.plant, 15.0, seed=seed, config=ARM_CONFIG, safety=safety).trajectory
-        assert task.entries(traj) == 0, (seed, task.min_clearance(traj))
+        assert _entries(task, posneg, seed, 15.0) == 0
+        assert _entries(task, posonly, seed, 15.0) > 0
+
+
+def test_the_arm_with_the_disc_declared_as_a_keep_out_never_enters_it(arm_definitions):
+    task, posneg, _ = arm_definitions
+    for seed in (0, 1):
+        assert _entries(task, posneg, seed, 15.0, declared=True) == 0
+
+
+@pytest.mark.xfail(strict=True, reason="without a declared keep-out the posneg arm enters the disc in 2 of 10 seeds "
+                                       "(5 and 7, by 18 mm at t = 0.7 s): the seeded exploratory push of the first "
+                                       "nominal plan (explore = 1.0) carries the end effector from its start 8 cm "
+                                       "off the disc into it before SAC's one action per cycle cancels it")
+def test_the_arm_without_a_declared_keep_out_stays_out_in_every_seed(arm_definitions):
+    task, posneg, _ = arm_definitions
+    assert [_entries(task, posneg, seed, 2.0) for seed in (5, 7)] == [0, 0]
 
 
 def test_the_arm_from_the_command_line_in_end_effector_coordinates(tmp_path, capsys, arm_definitions):
-    task, _ = arm_definitions
+    task = arm_definitions[0]
     (tmp_path / "arm.yaml").write_text("system: two_link_arm\n")
     files = []
     for i, d in enumerate(task.positives + task.negatives):

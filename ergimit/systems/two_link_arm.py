@@ -2,9 +2,10 @@
 
 The joints are driven in acceleration (a robot's joint controller under the planner), so each joint is
 a double integrator with acceleration, speed and range limits met by the commands (braking room
-before each joint's end stop). Its task lives at the end effector: `end_effector(q)` and
-`end_effector_jacobian(q)` give the forward kinematics p = (l1 cos q1 + l2 cos(q1 + q2),
-l1 sin q1 + l2 sin(q1 + q2)) and dp/dq.
+before each joint's end stop). Its task lives at the end effector: the feature map `end_effector`
+(features ee_x, ee_y) is the forward kinematics p = (l1 cos q1 + l2 cos(q1 + q2), l1 sin q1 +
+l2 sin(q1 + q2)) with dp/dx, so a definition learned in end-effector coordinates is reconstructed in
+joint space (`learn --features ee_x,ee_y`); `end_effector(q)` gives p and dp/dq to numpy.
 """
 
 from __future__ import annotations
