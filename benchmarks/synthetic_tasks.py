@@ -105,7 +105,6 @@ def figure(task, results, path: Path) -> None:
     pad = 0.15 * (x1 - x0)
     axes[0].set_xlim(x0 - pad, x1 + pad)
     axes[0].set_ylim(y0 - pad, y1 + pad)
-    fig.subplots_adjust(left=0.07, right=0.99, top=0.83, bottom=0.16, wspace=0.08)
     fig.savefig(path, dpi=130)
     plt.close(fig)
     print(f"wrote {path}")

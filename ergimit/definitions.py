@@ -148,7 +148,12 @@ def state_features(plant, names, K: int, boxes: dict | None = None) -> FeatureSp
             pass
     if fmap is not None:
         return mapped_features(plant, fmap, K, boxes)
-    bad = [n for n in names if n not in plant.state_names]
+    mapped = {n for m in plant.feature_maps for n in m.names}
+    if any(n in mapped for n in names) and all(n in mapped or n in plant.state_names for n in names):
+        maps = "; ".join(",".join(m.names) for m in plant.feature_maps)
+        raise InputError(f"--features {','.join(names)}: a feature map's features are taken together and in its "
+                         f"order ({maps}), not mixed with states or other maps.")
+    bad = [n for n in names if n not in plant.state_names and n not in mapped]
     if bad:
         maps = "; ".join(f"{','.join(m.names)} (the feature map {m.name!r})" for m in plant.feature_maps)
         raise InputError(f"--features {','.join(names)}: {bad[0]!r} is not a state of the {plant.name} system "

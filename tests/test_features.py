@@ -163,8 +163,8 @@ def test_the_arm_from_the_command_line_in_end_effector_coordinates(tmp_path, cap
     assert result["task_features"] == ["ee_x", "ee_y"] and np.isfinite(result["task_ergodic_metric"])
     assert "success_time_s" not in result
     (tmp_path / "bad.yaml").write_text("keep_out:\n  - disc: {center: {q1: 0.4, q2: 0.4}, radius: 0.1}\n")
-    code = main(["reconstruct", str(tmp_path / "task.json"), "--duration", "1", "--safety", str(tmp_path / "bad.yaml"),
-                 "--out", str(tmp_path / "bad.csv")])
+    code = main(["reconstruct", str(tmp_path / "task.json"), "--plant", str(tmp_path / "arm.yaml"), "--duration", "1",
+                 "--safety", str(tmp_path / "bad.yaml"), "--out", str(tmp_path / "bad.csv")])
     err = capsys.readouterr().err.strip()
     assert code == 2 and len(err.splitlines()) == 1 and not (tmp_path / "bad.csv").exists()
     assert "'q1' is not a feature of the definition's feature map 'end_effector'" in err
