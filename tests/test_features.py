@@ -157,8 +157,7 @@ def test_the_arm_from_the_command_line_in_end_effector_coordinates(tmp_path, cap
                  "--horizon", "1.0", "--duration", "10", "--safety", str(tmp_path / "keep-out.yaml"), "--out",
                  str(tmp_path / "run.csv")]) == 0     # the plant recorded in the definition: no --plant
     capsys.readouterr()
-    assert main(["evaluate", str(tmp_path / "run.csv"), "--plant", str(tmp_path / "arm.yaml"), "--task",
-                 str(tmp_path / "task.json")]) == 0
+    assert main(["evaluate", str(tmp_path / "run.csv"), "--task", str(tmp_path / "task.json")]) == 0   # its plant
     result = json.loads(capsys.readouterr().out)
     assert result["task_features"] == ["ee_x", "ee_y"] and np.isfinite(result["task_ergodic_metric"])
     assert "success_time_s" not in result

@@ -9,7 +9,8 @@ time is reported only for a system that states a success set (`System.success`).
 
 def add_arguments(p):
     p.add_argument("run", metavar="RUN.csv", help="a trajectory CSV (or gzip-compressed CSV)")
-    p.add_argument("--plant", default=None, metavar="PLANT.yaml", help="plant parameters (default: the study's cart-pole)")
+    p.add_argument("--plant", default=None, metavar="PLANT.yaml",
+                   help="plant parameters (default: the plant the --task definition records, else the study's cart-pole)")
     p.add_argument("--task", default=None, metavar="TASK.json",
                    help="a task definition: report the run's ergodic metric in its feature space")
 
@@ -23,7 +24,12 @@ def run(args) -> int:
     from ..systems import load_plant
     from ..trajectories import read_trajectory
 
-    plant = load_plant(args.plant)
+    from ..systems import plant_from_dict
+    from .reconstruct import recorded_plant
+
+    recorded = recorded_plant(args.task) if args.plant is None and args.task is not None else None
+    # without --plant: the plant a definition records (learn --plant), else the study's cart-pole
+    plant = plant_from_dict(recorded, source=f"{args.task}: provenance: plant") if recorded else load_plant(args.plant)
     traj = read_trajectory(args.run, columns=("t",) + plant.state_names + plant.input_names,
                            optional=plant.input_names)
     if not traj.duration > 0:
