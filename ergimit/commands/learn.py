@@ -113,7 +113,12 @@ def run(args) -> int:
             boxes[name] = (a, b)
         if plant.name == "cartpole" and "theta_dot" not in boxes:
             boxes["theta_dot"] = (-args.theta_dot_max, args.theta_dot_max)
-        space = state_features(plant, [n.strip() for n in names], args.K, boxes)
+        try:
+            space = state_features(plant, [n.strip() for n in names], args.K, boxes)
+        except InputError as exc:
+            if args.plant is not None:
+                raise
+            raise InputError(f"{str(exc).rstrip('.')}; --plant names another system.") from None
         columns = ("t",) + plant.state_names + plant.input_names
 
         def read(path):

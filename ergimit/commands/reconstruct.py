@@ -66,7 +66,8 @@ def run(args) -> int:
         definition = upright(cartpole_features())
     else:
         definition = TaskDefinition.load(args.task)
-        if plant.name == "cartpole" and not set(definition.space.names) <= set(plant.state_names):
+        if (plant.name == "cartpole" and definition.space.map is None
+                and not set(definition.space.names) <= set(plant.state_names)):
             TaskDefinition.load(args.task, expect=cartpole_features())   # names the cart-pole's feature space
         try:
             feature_indices(definition, plant)
