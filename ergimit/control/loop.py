@@ -19,7 +19,7 @@ import numpy as np
 from numba import njit
 
 from .. import fpmath as fp
-from . import basis
+from . import basis, kernel_metric
 from .ilqr import _ergodic_grad_hess, _solve_spd
 from . import cbf
 from ..systems import stopping_point
@@ -319,6 +319,11 @@ def feedback_rollout_cost(p, U, dt, limits, task, walls, c_past, t_past, q, R, s
     has_sets = has_safety_sets(task)
     n, K1 = inv_hd.shape
     M = Lam.shape[0]
+    kern = task.kind == kernel_metric.KERNEL
+    freq, dw, kscale = task.freq, task.dw, task.kscale
+    J1 = kernel_metric.table_size(freq)
+    tre = np.empty((n, J1))
+    tim = np.empty((n, J1))
     cos_t = np.empty((n, K1))
     work = np.empty(M)
     k1 = np.empty(ns)
@@ -345,7 +350,17 @@ def feedback_rollout_cost(p, U, dt, limits, task, walls, c_past, t_past, q, R, s
         Uact[j, :] = ua
         Jp[j + 1] = Jp[j] + dt * running_cost(X[j], ua, R, w_state, w_lo, w_hi, w_weight)
         rk4(X[j], ua, p, dt, X[j + 1], k1, k2, k3, k4, tmp)
-        basis.cos_table(features_at(X[j + 1], p, yb), feat_idx, lo, L, periodic, inv_hd, cos_t)
+        xf = features_at(X[j + 1], p, yb)
+        if kern:
+            kernel_metric.features(xf, feat_idx, lo, L, periodic, dw, freq, kscale, tre, tim, work)
+            for r in range(M):
+                ckp[j + 1, r] = ckp[j, r] + dt * work[r]
+            if wd != 0.0:
+                dens = dt * kernel_metric.value(phi, work)
+                if dens < 0.0:
+                    Jp[j + 1] -= wd * dens
+            continue
+        basis.cos_table(xf, feat_idx, lo, L, periodic, inv_hd, cos_t)
         for r in range(M):
             ckp[j + 1, r] = ckp[j, r]
         if wd != 0.0:
@@ -387,6 +402,11 @@ def adjoint(p, X, Uact, dt, task, ck, t_past, q, walls, rho):
     wneg = np.empty(M)
     for r in range(M):
         wneg[r] = w[r] - coef * eta * phi[r]
+    kern = task.kind == kernel_metric.KERNEL
+    freq, dw, kscale, omega = task.freq, task.dw, task.kscale, task.omega
+    J1 = kernel_metric.table_size(freq)
+    tre = np.empty((n, J1))
+    tim = np.empty((n, J1))
     cos_t = np.empty((n, K1))
     dsin_t = np.empty((n, K1))
     work = np.empty(M)
@@ -403,11 +423,18 @@ def adjoint(p, X, Uact, dt, task, ck, t_past, q, walls, rho):
         x = X[j]
         for i in range(ns):
             lx[i] = 0.0
-        basis.tables(features_at(x, p, yb), feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
         wx = w
-        if eta != 0.0 and basis.value(phi, cos_t, dsin_t, work) < 0.0:
-            wx = wneg
-        basis.gradient(wx, cos_t, dsin_t, work, g)
+        xf = features_at(x, p, yb)
+        if kern:
+            kernel_metric.features(xf, feat_idx, lo, L, periodic, dw, freq, kscale, tre, tim, work)
+            if eta != 0.0 and kernel_metric.value(phi, work) < 0.0:
+                wx = wneg
+            kernel_metric.gradient(wx, work, omega, g)
+        else:
+            basis.tables(xf, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
+            if eta != 0.0 and basis.value(phi, cos_t, dsin_t, work) < 0.0:
+                wx = wneg
+            basis.gradient(wx, cos_t, dsin_t, work, g)
         add_feature_gradient(x, p, g, feat_idx, 1.0, lx, Jf)
         add_walls_gradient(x, w_state, w_lo, w_hi, w_weight, 1.0, lx, no_hessian, False)
         system_dfdx(x, Uact[j - 1], p, A)
@@ -562,8 +589,18 @@ def ilqr_refine(p, x0, U, dt, limits, task, walls, c_past, t_past, q, ctl, X, Ua
     Jf = np.empty((n, ns))
     ly = np.empty(n)
     lyy = np.empty((n, n))
-    ergodic_grad_hess(X[N], p, feat_idx, lo, L, periodic, inv_hd, w, dt, Vx, Vxx, z, dz, cos_t, dsin_t, d2_t, work, g,
-                      H, V, yb, Jf, ly, lyy)
+    kern = task.kind == kernel_metric.KERNEL   # (a kernel task over a feature map is refused: sac.reconstruct)
+    freq, dw, kscale, omega = task.freq, task.dw, task.kscale, task.omega
+    J1 = kernel_metric.table_size(freq)
+    tre = np.empty((n, J1))
+    tim = np.empty((n, J1))
+    gn = 2.0 * q * Lam[0] * dt * dt / (total * total) if kern else 0.0   # kernel: Gauss-Newton weight (kernel_metric)
+    if kern:
+        kernel_metric.grad_hess(X[N], feat_idx, lo, L, periodic, dw, freq, omega, kscale, w, dt, gn, Vx, Vxx, tre, tim, work,
+                                g, H, V)
+    else:
+        ergodic_grad_hess(X[N], p, feat_idx, lo, L, periodic, inv_hd, w, dt, Vx, Vxx, z, dz, cos_t, dsin_t, d2_t, work,
+                          g, H, V, yb, Jf, ly, lyy)
     A = np.empty((ns, ns))
     B = np.empty((ns, m))
     fx = np.empty((ns, ns))
@@ -593,7 +630,10 @@ def ilqr_refine(p, x0, U, dt, limits, task, walls, c_past, t_past, q, ctl, X, Ua
             lx[i] = 0.0
             for r in range(ns):
                 lxx[i, r] = 0.0
-        if j > 0:
+        if j > 0 and kern:
+            kernel_metric.grad_hess(x, feat_idx, lo, L, periodic, dw, freq, omega, kscale, w, dt, gn, lx, lxx, tre,
+                                    tim, work, g, H, V)
+        elif j > 0:
             ergodic_grad_hess(x, p, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t,
                               work, g, H, V, yb, Jf, ly, lyy)
         add_walls_gradient(x, w_state, w_lo, w_hi, w_weight, dt, lx, lxx, True)
