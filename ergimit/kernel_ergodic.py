@@ -337,8 +337,8 @@ def kernel_space(space: FeatureSpace, samples, frequencies: int | None = None, s
     period = np.where(space.periodic, np.subtract(space.hi, space.lo),
                       APERIODIC_PERIOD * np.subtract(space.hi, space.lo))
     lattice = draw_frequencies(sigma, period, int(m), int(seed))
-    return KernelSpace(space.names, space.lo, space.hi, space.periodic, 1, tuple(float(v) for v in sigma),
-                       tuple(tuple(int(v) for v in row) for row in lattice), int(seed))
+    return KernelSpace(space.names, space.lo, space.hi, space.periodic, 1, bandwidth=tuple(float(v) for v in sigma),
+                       lattice=tuple(tuple(int(v) for v in row) for row in lattice), seed=int(seed))
 
 
 def kernel_space_from_dict(path, features: dict, spec: dict) -> KernelSpace:
@@ -367,8 +367,8 @@ def kernel_space_from_dict(path, features: dict, spec: dict) -> KernelSpace:
     if np.max(np.abs(lattice)) > LATTICE_LIMIT:
         raise InputError(f"{path}: kernel.lattice holds {np.max(np.abs(lattice)):g}, beyond any drawn frequency "
                          f"(|j| <= {LATTICE_LIMIT}).")
-    return KernelSpace(names, lo, hi, periodic, 1, sigma, tuple(tuple(int(v) for v in row) for row in lattice),
-                       int(seed))
+    return KernelSpace(names, lo, hi, periodic, 1, bandwidth=sigma,
+                       lattice=tuple(tuple(int(v) for v in row) for row in lattice), seed=int(seed))
 
 
 LATTICE_LIMIT = 100_000

@@ -73,8 +73,9 @@ def add_arguments(p):
                    help="the plant the demos were recorded on (a plant YAML, a study folder or its study.yaml; "
                         "default: the study's cart-pole); recorded in the definition, where reconstruct takes it from")
     p.add_argument("--features", default=None, metavar="NAME,...",
-                   help="the states that span the feature space, by name (default: the cart-pole's theta,theta_dot); "
-                        "boxes from the system, angles periodic")
+                   help="the states that span the feature space, by name (default: the cart-pole's theta,theta_dot), "
+                        "or the features of a feature map the system names (the arm's ee_x,ee_y); boxes from the "
+                        "system, angles periodic")
     p.add_argument("--box", action="append", default=[], metavar="NAME=LO:HI",
                    help="the box of one feature (repeatable; overrides the system's)")
     p.add_argument("--representation", choices=("spectral", "kernel"), default="spectral",
@@ -120,7 +121,12 @@ def run(args) -> int:
             boxes[name] = (a, b)
         if plant.name == "cartpole" and "theta_dot" not in boxes:
             boxes["theta_dot"] = (-args.theta_dot_max, args.theta_dot_max)
-        space = state_features(plant, [n.strip() for n in names], args.K, boxes)
+        try:
+            space = state_features(plant, [n.strip() for n in names], args.K, boxes)
+        except InputError as exc:
+            if args.plant is not None:
+                raise
+            raise InputError(f"{str(exc).rstrip('.')}; --plant names another system.") from None
         columns = ("t",) + plant.state_names + plant.input_names
 
         def read(path):

@@ -21,8 +21,11 @@ from numba import njit
 from .. import fpmath as fp
 from . import basis, kernel_metric
 from .ilqr import _ergodic_grad_hess, _solve_spd
-from .kernels import (add_walls_gradient, ergodic_metric, has_safety_sets, mat_mul, mat_tmul_add, running_cost,
-                      safe_command, update_memory, vec_tmul_add)
+from . import cbf
+from ..systems import stopping_point
+from .kernels import (add_walls_gradient, ergodic_metric, has_safety_sets, limit_command, mat_mul, mat_tmul_add,
+                      running_cost, update_memory, vec_tmul_add)
+from .kernels import safe_command as _safe_command
 from .records import SAC_ILQR
 
 _TEMPLATES: dict = {}   # name -> (python function, inline)
@@ -44,22 +47,200 @@ def system_f(x, u, p, out):  # bound to a system's compiled f in each specialisa
 system_dfdx = system_h = system_f
 
 
-def specialise(cls) -> SimpleNamespace:
-    """The loops of this module compiled for the system class `cls` (its f, dfdx and h), once per process."""
-    key = cls.kernel_key()
+def map_y(x, p, out):  # bound to a feature map's compiled y in a mapped specialisation
+    raise NotImplementedError("compile the loops for a feature map with specialise(SystemClass, feature_map)")
+
+
+map_jac = map_y
+
+
+def specialise(cls, feature_map=None) -> SimpleNamespace:
+    """The loops of this module compiled for the system class `cls` (its f, dfdx and h), once per process.
+
+    With a `feature_map` (`ergimit.systems.FeatureMap`) the task's features are y(x): the loops read
+    the basis at y (`features_at`) and pull its gradient and curvature back through dy/dx (the
+    `_mapped` variants replace the identity helpers, which read states by the task's feat_idx).
+    """
+    key = cls.kernel_key() if feature_map is None else f"{cls.kernel_key()}__{feature_map.key()}"
     found = _SPECIALISED.get(key)
     if found is not None:
         return found
     scope = dict(globals())
     scope.update(system_f=cls.f, system_dfdx=cls.dfdx, system_h=cls.h)
+    templates = dict(_TEMPLATES)
+    if feature_map is not None:
+        scope.update(map_y=feature_map.y, map_jac=feature_map.jac)
+        for name in list(templates):
+            if name + "_mapped" in templates:
+                templates[name] = templates[name + "_mapped"]
     compiled = {}
-    for name, (fn, inline) in _TEMPLATES.items():
+    for name, (fn, inline) in templates.items():
+        if name.endswith("_mapped"):
+            continue
         copy = types.FunctionType(fn.__code__, scope, name, fn.__defaults__, fn.__closure__)
         copy.__qualname__ = f"{name}__{key}"
         copy.__doc__ = fn.__doc__
         compiled[name] = scope[name] = njit(cache=True, inline="always" if inline else "never")(copy)
-    found = _SPECIALISED[key] = SimpleNamespace(system=cls, key=key, **compiled)
+    found = _SPECIALISED[key] = SimpleNamespace(system=cls, key=key, feature_map=feature_map, **compiled)
     return found
+
+
+def features(feature_map, X, p, feat_idx=None) -> np.ndarray:
+    """The task features of the states X (rows, n_states): y(x) of the map, or the columns feat_idx."""
+    X = np.atleast_2d(np.asarray(X, float))
+    return X[:, np.asarray(feat_idx)] if feature_map is None else feature_map.values(X, p)
+
+
+# ---------------------------------------------------------------------------------------------
+# Features: the point the basis reads and the pull-back of its gradient and curvature. The identity
+# variants read states by feat_idx (the study's case, unchanged arithmetic); the _mapped variants
+# replace them in a specialisation to a feature map (y, J = dy/dx), with feat_idx = 0..n-1 on y.
+# ---------------------------------------------------------------------------------------------
+
+
+@_template(inline=True)
+def features_at(x, p, y):
+    """The vector the basis reads at state x: x itself (its features are states, by feat_idx)."""
+    return x
+
+
+@_template(inline=True)
+def features_at_mapped(x, p, y):
+    """The vector the basis reads at state x: the features y(x), written into y."""
+    map_y(x, p, y)
+    return y
+
+
+@_template(inline=True)
+def add_feature_gradient(x, p, g, feat_idx, scale, lx, Jf):
+    """lx += scale * (d/dx of the features)^T g: the states feat_idx take g."""
+    for i in range(feat_idx.shape[0]):
+        lx[feat_idx[i]] += scale * g[i]
+
+
+@_template(inline=True)
+def add_feature_gradient_mapped(x, p, g, feat_idx, scale, lx, Jf):
+    """lx += scale * J^T g, J = dy/dx at x (into the scratch Jf)."""
+    map_jac(x, p, Jf)
+    for c in range(lx.shape[0]):
+        acc = 0.0
+        for i in range(g.shape[0]):
+            acc += Jf[i, c] * g[i]
+        lx[c] += scale * acc
+
+
+@_template(inline=True)
+def ergodic_grad_hess(x, p, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, work, g,
+                      H, V, y, Jf, ly, lyy):
+    """lx, lxx += the ergodic term's gradient and positive semidefinite curvature at the features of x."""
+    _ergodic_grad_hess(x, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, work, g, H,
+                       V)
+
+
+@_template(inline=True)
+def ergodic_grad_hess_mapped(x, p, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t,
+                             work, g, H, V, y, Jf, ly, lyy):
+    """As ergodic_grad_hess, in the features y(x): lx += J^T l_y, lxx += J^T P J (Gauss-Newton: the map's
+    own curvature is left out, so the state weight stays positive semidefinite)."""
+    n = y.shape[0]
+    ns = x.shape[0]
+    map_y(x, p, y)
+    map_jac(x, p, Jf)
+    for i in range(n):
+        ly[i] = 0.0
+        for j in range(n):
+            lyy[i, j] = 0.0
+    _ergodic_grad_hess(y, feat_idx, lo, L, periodic, inv_hd, w, dt, ly, lyy, z, dz, cos_t, dsin_t, d2_t, work, g, H, V)
+    for c in range(ns):
+        acc = 0.0
+        for i in range(n):
+            acc += Jf[i, c] * ly[i]
+        lx[c] += acc
+    for a in range(ns):
+        for b in range(ns):
+            acc = 0.0
+            for i in range(n):
+                pj = 0.0
+                for j in range(n):
+                    pj += lyy[i, j] * Jf[j, b]
+                acc += Jf[i, a] * pj
+            lxx[a, b] += acc
+
+
+@_template(inline=True)
+def safe_command(x, u, limits, task, has_sets, dt, out, p):
+    """The command that is applied (kernels.safe_command: limits, then keep-outs over states)."""
+    _safe_command(x, u, limits, task, has_sets, dt, out)
+
+
+@_template(inline=True)
+def safe_command_mapped(x, u, limits, task, has_sets, dt, out, p):
+    """The command that is applied: u within the limits, then projected onto the keep-outs over the features y(x)."""
+    limit_command(x, u, limits, dt, out)
+    if not has_sets:
+        return
+    m = u.shape[0]
+    lo = np.empty(m)
+    hi = np.empty(m)
+    limit_command(x, np.full(m, -np.inf), limits, dt, lo)
+    limit_command(x, np.full(m, np.inf), limits, dt, hi)
+    for _ in range(cbf.PASSES):
+        project_mapped_keep_outs(x, out, task.keep_outs, limits, p, task.inv_hd.shape[0], dt, lo, hi)
+
+
+@_template()
+def project_mapped_keep_outs(x, u, rows, limits, p, n_features, dt, lo, hi):
+    """One pass onto h(x_{k+1}) >= (1 - alpha) h(x_k) for keep-outs over the features y(x) (cbf's rule).
+
+    h = g(y(s)), s the state with each position an input limit moves at its stopping point (braking at
+    that limit; a row with accel = inf: at the position itself); dh/du_i = grad g . dy/ds_i . ds_i/du_i.
+    """
+    ns = x.shape[0]
+    m = u.shape[0]
+    xs = x.copy()
+    xn = x.copy()
+    y = np.empty(n_features)
+    J = np.empty((n_features, ns))
+    dsdu = np.zeros(m)
+    G = np.zeros(m)
+    for s in range(rows.shape[0]):
+        row = rows[s]
+        two = row.p2 >= 0
+        for i in range(m):
+            lim = limits[i]
+            dsdu[i] = 0.0
+            if lim.position >= 0 and lim.velocity >= 0:
+                a = lim.accel if row.accel < np.inf else np.inf
+                xs[lim.position] = stopping_point(x[lim.position], x[lim.velocity], a)
+                sn, ds = cbf._next_stop(x[lim.position], x[lim.velocity], u[i], a, dt)
+                xn[lim.position] = sn
+                dsdu[i] = ds
+        map_y(xs, p, y)
+        h0, _, _ = cbf._set_value(row, y[row.p1], y[row.p2] if two else 0.0)
+        map_y(xn, p, y)
+        map_jac(xn, p, J)
+        h1, gx, gy = cbf._set_value(row, y[row.p1], y[row.p2] if two else 0.0)
+        b = (1.0 - row.alpha) * h0
+        if h1 >= b:
+            continue
+        G2 = 0.0
+        for i in range(m):
+            lim = limits[i]
+            gi = 0.0
+            if lim.position >= 0 and lim.velocity >= 0:
+                gi = gx * J[row.p1, lim.position]
+                if two:
+                    gi += gy * J[row.p2, lim.position]
+                gi *= dsdu[i]
+            if (gi > 0.0 and u[i] >= hi[i]) or (gi < 0.0 and u[i] <= lo[i]):
+                gi = 0.0
+            G[i] = gi
+            G2 += gi * gi
+        if G2 <= 0.0:
+            continue
+        step = (b - h1) / G2
+        for i in range(m):
+            u[i] = min(max(u[i] + step * G[i], lo[i]), hi[i])
 
 
 # ---------------------------------------------------------------------------------------------
@@ -152,6 +333,7 @@ def feedback_rollout_cost(p, U, dt, limits, task, walls, c_past, t_past, q, R, s
     tmp = np.empty(ns)
     ua = np.empty(m)
     uc = np.empty(m)
+    yb = np.empty(n)
     w_state, w_lo, w_hi, w_weight = walls
     wd = 2.0 * q * eta / (t_past + N * dt)  # running density term, see adjoint
     for j in range(start, N):
@@ -164,12 +346,13 @@ def feedback_rollout_cost(p, U, dt, limits, task, walls, c_past, t_past, q, R, s
         else:
             for i in range(m):
                 uc[i] = U[j, i]
-        safe_command(X[j], uc, limits, task, has_sets, dt, ua)
+        safe_command(X[j], uc, limits, task, has_sets, dt, ua, p)
         Uact[j, :] = ua
         Jp[j + 1] = Jp[j] + dt * running_cost(X[j], ua, R, w_state, w_lo, w_hi, w_weight)
         rk4(X[j], ua, p, dt, X[j + 1], k1, k2, k3, k4, tmp)
+        xf = features_at(X[j + 1], p, yb)
         if kern:
-            kernel_metric.features(X[j + 1], feat_idx, lo, L, periodic, dw, freq, kscale, tre, tim, work)
+            kernel_metric.features(xf, feat_idx, lo, L, periodic, dw, freq, kscale, tre, tim, work)
             for r in range(M):
                 ckp[j + 1, r] = ckp[j, r] + dt * work[r]
             if wd != 0.0:
@@ -177,7 +360,7 @@ def feedback_rollout_cost(p, U, dt, limits, task, walls, c_past, t_past, q, R, s
                 if dens < 0.0:
                     Jp[j + 1] -= wd * dens
             continue
-        basis.cos_table(X[j + 1], feat_idx, lo, L, periodic, inv_hd, cos_t)
+        basis.cos_table(xf, feat_idx, lo, L, periodic, inv_hd, cos_t)
         for r in range(M):
             ckp[j + 1, r] = ckp[j, r]
         if wd != 0.0:
@@ -232,6 +415,8 @@ def adjoint(p, X, Uact, dt, task, ck, t_past, q, walls, rho):
     g = np.empty(n)
     lx = np.empty(ns)
     A = np.empty((ns, ns))
+    yb = np.empty(n)
+    Jf = np.empty((n, ns))
     no_hessian = np.empty((0, 0))
     rho[N, :] = 0.0
     for j in range(N, 0, -1):
@@ -239,18 +424,18 @@ def adjoint(p, X, Uact, dt, task, ck, t_past, q, walls, rho):
         for i in range(ns):
             lx[i] = 0.0
         wx = w
+        xf = features_at(x, p, yb)
         if kern:
-            kernel_metric.features(x, feat_idx, lo, L, periodic, dw, freq, kscale, tre, tim, work)
+            kernel_metric.features(xf, feat_idx, lo, L, periodic, dw, freq, kscale, tre, tim, work)
             if eta != 0.0 and kernel_metric.value(phi, work) < 0.0:
                 wx = wneg
             kernel_metric.gradient(wx, work, omega, g)
         else:
-            basis.tables(x, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
+            basis.tables(xf, feat_idx, lo, L, periodic, inv_hd, z, dz, cos_t, dsin_t)
             if eta != 0.0 and basis.value(phi, cos_t, dsin_t, work) < 0.0:
                 wx = wneg
             basis.gradient(wx, cos_t, dsin_t, work, g)
-        for i in range(n):
-            lx[feat_idx[i]] += g[i]
+        add_feature_gradient(x, p, g, feat_idx, 1.0, lx, Jf)
         add_walls_gradient(x, w_state, w_lo, w_hi, w_weight, 1.0, lx, no_hessian, False)
         system_dfdx(x, Uact[j - 1], p, A)
         vec_tmul_add(A, rho[j], lx, 1.0, lx)
@@ -308,7 +493,7 @@ def sac_plan(p, x0, U, dt, limits, task, walls, c_past, t_past, q, ctl, X, Uact,
         s = bu1 + alpha_d
         for i in range(m):
             u2[i] = (b[i] / R[i]) * s / (1.0 + bRb)
-        safe_command(X[j], u2, limits, task, has_sets, dt, u2)
+        safe_command(X[j], u2, limits, task, has_sets, dt, u2, p)
         dJ = 0.0
         norm = 0.0
         for i in range(m):
@@ -400,7 +585,11 @@ def ilqr_refine(p, x0, U, dt, limits, task, walls, c_past, t_past, q, ctl, X, Ua
     ysc = np.empty(m)
     Vx = np.zeros(ns)
     Vxx = np.zeros((ns, ns))
-    kern = task.kind == kernel_metric.KERNEL
+    yb = np.empty(n)
+    Jf = np.empty((n, ns))
+    ly = np.empty(n)
+    lyy = np.empty((n, n))
+    kern = task.kind == kernel_metric.KERNEL   # (a kernel task over a feature map is refused: sac.reconstruct)
     freq, dw, kscale, omega = task.freq, task.dw, task.kscale, task.omega
     J1 = kernel_metric.table_size(freq)
     tre = np.empty((n, J1))
@@ -410,8 +599,8 @@ def ilqr_refine(p, x0, U, dt, limits, task, walls, c_past, t_past, q, ctl, X, Ua
         kernel_metric.grad_hess(X[N], feat_idx, lo, L, periodic, dw, freq, omega, kscale, w, dt, gn, Vx, Vxx, tre, tim, work,
                                 g, H, V)
     else:
-        _ergodic_grad_hess(X[N], feat_idx, lo, L, periodic, inv_hd, w, dt, Vx, Vxx, z, dz, cos_t, dsin_t, d2_t, work,
-                           g, H, V)
+        ergodic_grad_hess(X[N], p, feat_idx, lo, L, periodic, inv_hd, w, dt, Vx, Vxx, z, dz, cos_t, dsin_t, d2_t, work,
+                          g, H, V, yb, Jf, ly, lyy)
     A = np.empty((ns, ns))
     B = np.empty((ns, m))
     fx = np.empty((ns, ns))
@@ -445,8 +634,8 @@ def ilqr_refine(p, x0, U, dt, limits, task, walls, c_past, t_past, q, ctl, X, Ua
             kernel_metric.grad_hess(x, feat_idx, lo, L, periodic, dw, freq, omega, kscale, w, dt, gn, lx, lxx, tre,
                                     tim, work, g, H, V)
         elif j > 0:
-            _ergodic_grad_hess(x, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t, work,
-                               g, H, V)
+            ergodic_grad_hess(x, p, feat_idx, lo, L, periodic, inv_hd, w, dt, lx, lxx, z, dz, cos_t, dsin_t, d2_t,
+                              work, g, H, V, yb, Jf, ly, lyy)
         add_walls_gradient(x, w_state, w_lo, w_hi, w_weight, dt, lx, lxx, True)
         discrete_jacobians(x, Uact[j], p, dt, A, B, fx, hm, fxfx, fxh)
         # Q = l + the value function carried back one step through x_{j+1} = A dx + B du
@@ -531,6 +720,7 @@ def closed_loop(p, x0, n_steps, dt, U0, limits, task, walls, ctl, X_out, U_out, 
     Uh = np.empty((N, m))
     ckh = np.empty((N + 1, M))
     Jh = np.empty(N + 1)
+    yb = np.empty(task.inv_hd.shape[0])
     n_sac = 0
     n_ilqr = 0
     T = N * dt
@@ -550,13 +740,13 @@ def closed_loop(p, x0, n_steps, dt, U0, limits, task, walls, ctl, X_out, U_out, 
                                    J, search)
             if ok:
                 n_ilqr += 1
-        safe_command(x, U[0], limits, task, has_sets, dt, ua)
+        safe_command(x, U[0], limits, task, has_sets, dt, ua, p)
         h = dt / substeps
         for sub in range(substeps):
             row = step * substeps + sub
             U_out[row, :] = ua
             rk4(X_out[row], ua, p, h, X_out[row + 1], k1, k2, k3, k4, tmp)
-            update_memory(X_out[row + 1], task, c_past, t_past, h)
+            update_memory(features_at(X_out[row + 1], p, yb), task, c_past, t_past, h)
             t_past += h
             eps_out[row] = ergodic_metric(c_past, phi, Lam)
         for j in range(N - 1):
