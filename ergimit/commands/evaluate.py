@@ -25,7 +25,7 @@ def run(args) -> int:
     from ..trajectories import read_trajectory
 
     from ..systems import plant_from_dict
-    from .reconstruct import recorded_plant
+    from .helpers import recorded_plant
 
     recorded = recorded_plant(args.task) if args.plant is None and args.task is not None else None
     # without --plant: the plant a definition records (learn --plant), else the study's cart-pole

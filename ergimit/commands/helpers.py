@@ -223,3 +223,18 @@ def parse_bandwidth(text):
         return [float(v) for v in str(text).split(",")]
     except ValueError:
         raise InputError(f"--bandwidth {text}: expected one number, or one per feature separated by commas.") from None
+
+
+def recorded_plant(task: str):
+    """The plant parameters a definition's provenance records (learn --plant), else None."""
+    import json
+    from pathlib import Path
+
+    if task == "upright":
+        return None
+    try:
+        provenance = json.loads(Path(task).read_text()).get("provenance", {})
+    except (OSError, ValueError, AttributeError):
+        return None                      # TaskDefinition.load names the problem
+    plant = provenance.get("plant") if isinstance(provenance, dict) else None
+    return plant if isinstance(plant, dict) else None

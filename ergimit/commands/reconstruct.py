@@ -1,25 +1,8 @@
 """`python -m ergimit reconstruct TASK.json|upright [--plant PLANT.yaml] [--safety FILE.yaml] --duration 30 --seed 0 --out RUN.csv`."""
 
-
 import sys
 
-from .helpers import add_controller_arguments, check_duration, check_seed, controller_config
-
-
-
-def recorded_plant(task: str):
-    """The plant parameters a definition's provenance records (learn --plant), else None."""
-    import json
-    from pathlib import Path
-
-    if task == "upright":
-        return None
-    try:
-        provenance = json.loads(Path(task).read_text()).get("provenance", {})
-    except (OSError, ValueError, AttributeError):
-        return None                      # TaskDefinition.load names the problem
-    plant = provenance.get("plant") if isinstance(provenance, dict) else None
-    return plant if isinstance(plant, dict) else None
+from .helpers import add_controller_arguments, check_duration, check_seed, controller_config, recorded_plant
 
 
 def add_arguments(p):
