@@ -45,7 +45,7 @@ def test_every_module_takes_its_names_from_the_registry():
     from ergimit.reports import html
     from ergimit.stats import paired
     from ergimit.study import results, select
-    from ergimit import sweep
+    from ergimit.study import sweep
 
     assert tuple(select.SUBJECT_DEFINITIONS) == registry.DEFINITION_NAMES == plan.DEFINITIONS
     assert select.EXPERT_DEFINITIONS == {"expert": ("positive",)} and select.EXPERT == registry.EXPERT
