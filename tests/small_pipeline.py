@@ -1,15 +1,27 @@
-"""One run of the small pipeline (config/small.yaml) per test session, shared by test_pipeline.py and
-test_reports.py: the run is cached in this module, which both import (pytest imports it once)."""
+"""One run of the small pipeline (config/small.yaml, the cart-pole study) per test session, shared by every
+test module that imports `small_run`, on every pytest-xdist worker.
+
+The first worker that asks builds the run in a folder beside the workers' own temporary folders (xdist gives
+each worker `<basetemp>/<worker>`, so `<basetemp>` is the session's); the others wait on a file lock and reuse
+it. Tests that only read the run may run on any worker at the same time; a test that changes the run's folder
+(removes outputs and rebuilds them, runs more targets into it) is marked `mutates_small_run` and holds the
+folder alone (tests/conftest.py takes a shared lock for the readers and an exclusive one for it).
+"""
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
+import json
+import os
+import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = ROOT / "config" / "small.yaml"
-_RUNS: dict[str, tuple[Path, subprocess.CompletedProcess]] = {}
+_RUNS: dict[str, Path] = {}
 
 
 def snakemake(work: Path, *args: str, timeout: float = 900) -> subprocess.CompletedProcess:
@@ -25,11 +37,44 @@ def small_args(work: Path, *config: str, targets=("cartpole_all",)) -> list[str]
             f"results_dir={work / 'results'}", *config]
 
 
+def session_root(tmp_path_factory) -> Path:
+    """The folder every worker of this session shares: the session's basetemp (a worker's is one below it)."""
+    base = tmp_path_factory.getbasetemp()
+    return base.parent if os.environ.get("PYTEST_XDIST_WORKER") else base
+
+
+@contextlib.contextmanager
+def locked(path: Path, mode: int):
+    """`path` locked with flock (fcntl.LOCK_SH or LOCK_EX) for the block; the OS frees it if the process dies."""
+    with open(path, "a+") as handle:
+        fcntl.flock(handle, mode)
+        try:
+            yield
+        finally:
+            fcntl.flock(handle, fcntl.LOCK_UN)
+
+
 def small_run(tmp_path_factory) -> Path:
-    """The working directory of the session's small run (results in <work>/results); runs it once."""
+    """The working directory of the session's small run (results in <work>/results); built once a session."""
     if "small" not in _RUNS:
-        work = tmp_path_factory.mktemp("small-pipeline")
-        _RUNS["small"] = (work, snakemake(work, *small_args(work)))
-    work, done = _RUNS["small"]
-    assert done.returncode == 0, f"the small pipeline failed:\n{done.stdout[-2000:]}\n{done.stderr[-4000:]}"
+        root = session_root(tmp_path_factory)
+        work, done = root / "small-pipeline", root / "small-pipeline.json"
+        with locked(root / "small-pipeline.build.lock", fcntl.LOCK_EX):
+            if not done.exists():
+                if work.exists():               # a worker died while building: start again
+                    shutil.rmtree(work)
+                work.mkdir()
+                out = snakemake(work, *small_args(work))
+                done.write_text(json.dumps({"returncode": out.returncode, "stdout": out.stdout[-2000:],
+                                            "stderr": out.stderr[-4000:]}))
+        _RUNS["small"] = work
+    work = _RUNS["small"]
+    done = json.loads((work.parent / "small-pipeline.json").read_text())
+    assert done["returncode"] == 0, f"the small pipeline failed:\n{done['stdout']}\n{done['stderr']}"
     return work
+
+
+def small_run_lock(tmp_path_factory, exclusive: bool):
+    """The lock a test holds on the session's small run: shared to read it, exclusive to change it."""
+    root = session_root(tmp_path_factory)
+    return locked(root / "small-pipeline.rw.lock", fcntl.LOCK_EX if exclusive else fcntl.LOCK_SH)

@@ -162,16 +162,18 @@ def test_verify_names_the_table_of_a_changed_reconstruction(results, tmp_path):
     assert "1 of" in bad.stderr.splitlines()[-1]
 
 
+@pytest.mark.mutates_small_run
 def test_rerun_of_removed_outputs_gives_the_same_bytes(work, results):
     """Outputs removed (as after a crash) are rebuilt byte for byte: selection, reconstructions, baselines (policy
-    files retrained with the same seeds, their runs), tables, figures."""
+    files retrained with the same seeds, their runs), tables, figures. One subject's folders are removed (the
+    rules are the same for every subject), and the session's run is rebuilt in place (it holds the run alone)."""
     keep = {p: (results / p).read_bytes() for p in TABLES + ("figures/fig4.png", "figures/fig4.pdf",
                                                             "reconstructions/S01/posneg_0.csv",
                                                             "baselines/S01/policies/bc_0.json",
                                                             "baselines/S01/policies/bc-neg_1.json",
                                                             "baselines/S01/runs/bc-knn_0.csv",
-                                                            "selection/S02/selection.csv")}
-    for p in ("metrics.csv", "stats", "figures/fig4.png", "reconstructions/S01", "baselines/S01", "selection/S02"):
+                                                            "selection/S01/selection.csv")}
+    for p in ("metrics.csv", "stats", "figures/fig4.png", "reconstructions/S01", "baselines/S01", "selection/S01"):
         target = results / p
         shutil.rmtree(target) if target.is_dir() else target.unlink()
     out = snakemake(work, *small_args(work))
@@ -196,11 +198,14 @@ def study_copy(results: Path, dest: Path, subjects=None, drop=None) -> Path:
 
 
 def test_a_subject_without_negatives_gets_a_note_and_is_counted(results, tmp_path):
-    # S02 without its set 1 (no negatives: no negonly, no posneg) beside S03 as it was
+    # S02 without its set 1 (no negatives: no negonly, no posneg) beside S03 as it was; one seed and short
+    # reconstructions (what is checked is which definitions, baselines and pairs exist, not their outcomes)
     study = study_copy(results, tmp_path / "study", ["S02", "S03"], lambda f: f["set"] == 1)
     work = tmp_path / "work"
     r = work / "results"
+    seeds = [0]
     out = snakemake(work, *small_args(work, f"raw_dir={study}", f"expert_dir={results / 'raw' / 'expert'}",
+                                      f"reconstruction={{duration: 5.0, seeds: {seeds}}}",
                                       targets=[r / "stats" / "comparisons.csv", r / "metrics.csv",
                                                *(r / "figures" / "subjects" / f"S02_{k}.png" for k in ("demos", "definitions"))]))
     assert out.returncode == 0, out.stderr[-3000:]
@@ -208,10 +213,10 @@ def test_a_subject_without_negatives_gets_a_note_and_is_counted(results, tmp_pat
     note = [row["note"] for row in rows if row["role"] == "negative"]
     assert note == ["only 0 unsuccessful attempts in set 1 (3 needed): no negative demonstrations"]
     assert sorted(p.name for p in (r / "definitions" / "S02").iterdir()) == ["posonly.json"]
-    assert sorted(p.name for p in (r / "reconstructions" / "S02").glob("*.csv")) == [f"posonly_{s}.csv" for s in SEEDS]
+    assert sorted(p.name for p in (r / "reconstructions" / "S02").glob("*.csv")) == [f"posonly_{s}.csv" for s in seeds]
     # the baselines of posonly's demos, none of posneg's
     assert sorted(p.name for p in (r / "baselines" / "S02" / "policies").iterdir()) == sorted(
-        f"{b}_{s}.json" for b in ("bc", "bc-knn") for s in SEEDS)
+        f"{b}_{s}.json" for b in ("bc", "bc-knn") for s in seeds)
     table = pd.read_csv(r / "stats" / "comparisons.csv", keep_default_na=False).set_index(["comparison", "outcome"])
     for comparison in ("posneg_vs_demos", "posneg_vs_posonly", "negonly_vs_demos"):
         row = table.loc[(comparison, "success_time_s")]
@@ -268,14 +273,14 @@ def test_a_replicate_must_start_from_other_seeds(tmp_path):
 
 @pytest.mark.slow
 def test_a_killed_clean_run_restarts_to_the_same_bytes(work, results, tmp_path):
-    """A second clean run, killed (SIGKILL) while reconstructing and restarted, writes the same tables.
-    It builds the cart-pole tables and figures only: summary.md needs the arm branch, which a kill during
-    the reconstructions does not touch (summary.md's rerun bytes: test_rerun_of_removed_outputs)."""
+    """A second clean run, killed (SIGKILL) while reconstructing and restarted, writes the same bytes as the
+    session's uninterrupted run. It builds one subject's reconstructions (the job the kill interrupts, a
+    directory output a kill leaves half written) and what they need; the tables and figures downstream of
+    rebuilt reconstructions are compared byte for byte in test_rerun_of_removed_outputs."""
     other = tmp_path / "other"
     other.mkdir()
-    compared = ("metrics.csv", "stats/comparisons.csv", "stats/subjects.csv", "selection/S01/selection.csv",
-                "figures/fig2.png", "figures/fig4.pdf")
-    targets = [other / "results" / p for p in compared if not p.startswith("selection/")]
+    compared = ("selection/S01/selection.csv", "definitions/S01/posneg.json")
+    targets = [other / "results" / "reconstructions" / "S01"]
     cmd = [sys.executable, "-m", "snakemake", "-s", str(ROOT / "Snakefile"), "--directory", str(other),
            *small_args(other, targets=targets)]
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
@@ -293,8 +298,12 @@ def test_a_killed_clean_run_restarts_to_the_same_bytes(work, results, tmp_path):
     assert out.returncode == 0, out.stderr[-3000:]
     for p in compared:
         assert (other / "results" / p).read_bytes() == (results / p).read_bytes(), f"{p} differs"
-    for a in sorted((results / "reconstructions").rglob("*.csv")):
+    reconstructions = sorted((results / "reconstructions" / "S01").rglob("*.csv"))
+    assert len(reconstructions) >= 3 * len(SEEDS)          # every definition x seed of S01
+    for a in reconstructions:
         assert (other / "results" / a.relative_to(results)).read_bytes() == a.read_bytes(), a
+    assert sorted(p.name for p in (other / "results" / "reconstructions" / "S01").rglob("*")) == sorted(
+        p.name for p in (results / "reconstructions" / "S01").rglob("*"))   # nothing left over from the kill
 
 
 def test_the_pipeline_regenerates_the_calibration_report(results):

@@ -2,7 +2,8 @@
 (placeholders such as PATH filled in), so that a documented command that breaks fails a test.
 
 - `snakemake ...` runs as a dry run (`--dry-run`): the real runs are the pipeline's own tests; the dry run
-  still parses the command line, the config and the whole DAG. `--report` runs for real on the small run
+  still parses the command line, the config and the whole DAG; a command two documents show alike runs
+  once. `--report` runs for real on the small run
   of the cart-pole study (tests/small_pipeline.py, shared with the pipeline's tests).
 - `python -m ergimit ...` runs for real, in the order documented (export writes the demos learn reads),
   except the interactive ones, `record` (a window driven by a person) and `replay` (an animation): these
@@ -148,19 +149,23 @@ def run_ergimit(words: list[str], work: Path) -> None:
 
 
 def test_every_documented_command_runs(work, tmp_path_factory):
-    ran = []
+    ran, passed = [], set()
     for document, command in COMMANDS:
         if command.startswith(NOT_RUN):
             continue
         program = "snakemake" if command.startswith("snakemake") else "python"
         words = fill(shlex.split(command), program)
-        try:
-            if program == "snakemake":
-                run_snakemake(words, work, tmp_path_factory)
-            else:
-                run_ergimit(words, work)
-        except AssertionError as exc:
-            raise AssertionError(f"{document}: `{command}` failed:\n{exc}") from None
+        # a snakemake command another document shows word for word is the same run (a dry run or the report
+        # of the finished small run, neither of which changes the folder): it passed once, it is not run again
+        if not (program == "snakemake" and tuple(words) in passed):
+            try:
+                if program == "snakemake":
+                    run_snakemake(words, work, tmp_path_factory)
+                else:
+                    run_ergimit(words, work)
+            except AssertionError as exc:
+                raise AssertionError(f"{document}: `{command}` failed:\n{exc}") from None
+            passed.add(tuple(words))
         ran.append(command)
     assert len(ran) == len(COMMANDS) - sum(c.startswith(NOT_RUN) for _, c in COMMANDS)
     assert (work / "task.json").is_file() and (work / "imported-study" / "study.yaml").is_file()

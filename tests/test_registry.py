@@ -15,6 +15,7 @@ import pandas as pd
 import pytest
 
 from ergimit import registry
+from small_pipeline import small_run
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -141,8 +142,6 @@ def test_pdf_figures_embed_truetype_fonts_not_type3(tmp_path):
 
 
 def test_the_small_run_has_a_truetype_pdf_for_every_figure(tmp_path_factory):
-    from small_pipeline import small_run
-
     results = small_run(tmp_path_factory) / "results"
     subjects = [p.stem for p in (results / "selection").iterdir() if p.is_dir()]
     for f in registry.FIGURES.values():
@@ -161,8 +160,6 @@ def test_metrics_csv_holds_the_stays_the_pages_show(tmp_path_factory):
     from ergimit.study.results import read_metrics
     from ergimit.study.select import demo_paths, study_success
     from ergimit.trajectories import read_trajectory
-    from small_pipeline import small_run
-
     results = small_run(tmp_path_factory) / "results"
     metrics = read_metrics(results / "metrics.csv")
     runs = pd.read_csv(results / "stats" / "runs.csv")

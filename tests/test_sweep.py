@@ -26,6 +26,7 @@ def test_bad_sweep_table_is_one_sentence(tmp_path, text, message):
     assert str(err.value).startswith(f"{path}: ") and message in str(err.value)
 
 
+@pytest.mark.mutates_small_run   # it adds the sweep to the session's run
 def test_a_tiny_sweep_runs_into_a_summary_and_figure(tmp_path_factory):
     work = small_run(tmp_path_factory)
     table = write(work / "sweep.tsv", "K\tq\tnegative_weight\n8\t100000\t0.5\n4\t100000\t0.5\n8\t100000\t0.25\n")
