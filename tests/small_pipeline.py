@@ -21,6 +21,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SMALL = ROOT / "config" / "small.yaml"
+BUILD_TIMEOUT_S = 3600
 _RUNS: dict[str, Path] = {}
 
 
@@ -64,9 +65,12 @@ def small_run(tmp_path_factory) -> Path:
                 if work.exists():               # a worker died while building: start again
                     shutil.rmtree(work)
                 work.mkdir()
-                out = snakemake(work, *small_args(work))
-                done.write_text(json.dumps({"returncode": out.returncode, "stdout": out.stdout[-2000:],
-                                            "stderr": out.stderr[-4000:]}))
+                try:                            # a guard against a hang only: a loaded machine may take long
+                    out = snakemake(work, *small_args(work), timeout=BUILD_TIMEOUT_S)
+                    record = {"returncode": out.returncode, "stdout": out.stdout[-2000:], "stderr": out.stderr[-4000:]}
+                except subprocess.TimeoutExpired:     # recorded, so that the other tests fail at once, not rebuild
+                    record = {"returncode": None, "stdout": "", "stderr": f"no result after {BUILD_TIMEOUT_S} s"}
+                done.write_text(json.dumps(record))
         _RUNS["small"] = work
     work = _RUNS["small"]
     done = json.loads((work.parent / "small-pipeline.json").read_text())
