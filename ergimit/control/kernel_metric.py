@@ -41,10 +41,21 @@ def features(x, feat_idx, lo, L, periodic, dw, freq, scale, tre, tim, out):
     """out (2m) = psi(x): the tables tre, tim (n, 2 j_max + 1) of exp(i j dw_i s_i) are filled on the way.
 
     The tables are built by four interleaved angle-sum chains (j -> j + 4), whose products do not wait on
-    each other, and hold negative j as conjugates, so that the features' loop has no branch."""
+    each other, and hold negative j as conjugates, so that the features' loop has no branch. Row i is filled
+    only for |j| <= max_r |freq[r, i]| (the entries the features read; a feature whose bandwidth is wide
+    needs a short row even when another's is long): an entry depends on its chain alone, so its bits do not
+    depend on how far the row goes."""
     n = feat_idx.shape[0]
+    m = freq.shape[0]
     J0 = (tre.shape[1] - 1) // 2
     for i in range(n):
+        Ji = 0
+        for r in range(m):
+            a = freq[r, i]
+            if a < 0:
+                a = -a
+            if a > Ji:
+                Ji = a
         s = x[feat_idx[i]] - lo[i]
         if periodic[i]:
             s = s % L[i]
@@ -52,21 +63,23 @@ def features(x, feat_idx, lo, L, periodic, dw, freq, scale, tre, tim, out):
         tre[i, J0] = 1.0
         tim[i, J0] = 0.0
         c, sn = 1.0, 0.0
-        for j in range(1, min(4, J0) + 1):
+        for j in range(1, min(4, Ji) + 1):
             c, sn = c * c1 - sn * s1, sn * c1 + c * s1
             tre[i, J0 + j] = c
             tim[i, J0 + j] = sn
-        if J0 > 4:
+            tre[i, J0 - j] = c
+            tim[i, J0 - j] = -sn
+        if Ji > 4:
             c4, s4 = c, sn
-            for j in range(5, J0 + 1):
+            for j in range(5, Ji + 1):
                 a = tre[i, J0 + j - 4]
                 b = tim[i, J0 + j - 4]
-                tre[i, J0 + j] = a * c4 - b * s4
-                tim[i, J0 + j] = b * c4 + a * s4
-        for j in range(1, J0 + 1):
-            tre[i, J0 - j] = tre[i, J0 + j]
-            tim[i, J0 - j] = -tim[i, J0 + j]
-    m = freq.shape[0]
+                re = a * c4 - b * s4
+                im = b * c4 + a * s4
+                tre[i, J0 + j] = re
+                tim[i, J0 + j] = im
+                tre[i, J0 - j] = re
+                tim[i, J0 - j] = -im
     for r in range(m):
         re = 1.0
         im = 0.0
@@ -143,18 +156,54 @@ def gauss_newton(omega, scale, coef, feat_idx, lxx):
 @njit(cache=True, inline="always")
 def grad_hess(x, feat_idx, lo, L, periodic, dw, freq, omega, scale, w, dt, gn, lx, lxx, tre, tim, psi, g, H, V):
     """The iLQR step's ergodic terms at x: lx += dt sum_r w_r grad psi_r; lxx += the positive semidefinite part
-    of dt sum_r w_r Hess psi_r plus gn * J^T J (gn = 2q Lambda dt^2 / T^2, the Gauss-Newton term)."""
+    of dt sum_r w_r Hess psi_r plus gn * J^T J (gn = 2q Lambda dt^2 / T^2, the Gauss-Newton term).
+
+    One pass over the frequencies accumulates the gradient, the Hessian and J^T J (in V) together, each sum in
+    the order `gradient`, `hessian` and `gauss_newton` take it, so the three are their bits. The Gauss-Newton
+    term is added to lxx before the positive semidefinite part (V is the eigen-solver's scratch): the iLQR
+    step passes lxx zeroed, where the two orders give the same bits."""
     n = feat_idx.shape[0]
     features(x, feat_idx, lo, L, periodic, dw, freq, scale, tre, tim, psi)
-    gradient(w, psi, omega, g)
-    hessian(w, psi, omega, H)
+    with_gn = gn != 0.0
+    for i in range(n):
+        g[i] = 0.0
+        for j in range(n):
+            H[i, j] = 0.0
+            V[i, j] = 0.0
+    for r in range(omega.shape[0]):
+        a = w[2 * r]
+        b = w[2 * r + 1]
+        pc = psi[2 * r]
+        ps = psi[2 * r + 1]
+        tg = b * pc - a * ps
+        th = -(a * pc + b * ps)
+        for i in range(n):
+            oi = omega[r, i]
+            g[i] += tg * oi
+            ti = th * oi
+            if with_gn:
+                for j in range(i, n):
+                    oj = omega[r, j]
+                    H[i, j] += ti * oj
+                    V[i, j] += oi * oj
+            else:
+                for j in range(i, n):
+                    H[i, j] += ti * omega[r, j]
+    for i in range(n):
+        for j in range(i):
+            H[i, j] = H[j, i]
     for i in range(n):
         lx[feat_idx[i]] += dt * g[i]
         for j in range(n):
             H[i, j] *= dt
+    if with_gn:
+        s2 = gn * scale * scale
+        for i in range(n):
+            for j in range(i, n):
+                lxx[feat_idx[i], feat_idx[j]] += s2 * V[i, j]
+                if j != i:
+                    lxx[feat_idx[j], feat_idx[i]] += s2 * V[i, j]
     _add_psd_part(H, feat_idx, lxx, V)
-    if gn != 0.0:
-        gauss_newton(omega, scale, gn, feat_idx, lxx)
 
 
 @njit(cache=True)
