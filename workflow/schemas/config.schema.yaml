@@ -205,18 +205,6 @@ properties:
           cleaning: {type: number, exclusiveMinimum: 0, default: 60.0, description: seconds per cleaning run}
       K: {type: integer, minimum: 1, maximum: 30, default: 8, description: basis order per dimension}
       negative_weight: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.5}
-      representation:
-        description: "spectral: the paper's cosine basis up to features.K; kernel: random Fourier features of a Gaussian kernel over the demos' signed sample measure (docs/engine.md)"
-        enum: [spectral, kernel]
-        default: spectral
-      frequencies: {type: integer, minimum: 1, maximum: 4096, default: 64, description: "kernel: random frequencies (2 x this many coefficients)"}
-      frequency_seed: {type: integer, minimum: 0, default: 0, description: "kernel: seed of the frequencies"}
-      bandwidth:
-        description: "kernel: Gaussian bandwidth per feature (theta in rad, theta_dot in rad/s); null: Scott's rule over all the demos' samples"
-        type: [array, "null"]
-        items: {type: number, exclusiveMinimum: 0}
-        minItems: 1
-        default: null
       speed_limit: {type: number, exclusiveMinimum: 0, default: 0.1, description: m/s per axis}
       accel_limit: {type: number, exclusiveMinimum: 0, default: 0.5, description: m/s^2 per axis}
       sac:
