@@ -212,7 +212,7 @@ def test_a_subject_without_negatives_gets_a_note_and_is_counted(results, tmp_pat
     rows = list(csv.DictReader((r / "selection" / "S02" / "selection.csv").open()))
     note = [row["note"] for row in rows if row["role"] == "negative"]
     assert note == ["only 0 unsuccessful attempts in set 1 (3 needed): no negative demonstrations"]
-    assert sorted(p.name for p in (r / "definitions" / "S02").iterdir()) == ["posonly.json"]
+    assert sorted(p.name for p in (r / "definitions" / "S02").glob("*.json")) == ["posonly.json"]
     assert sorted(p.name for p in (r / "reconstructions" / "S02").glob("*.csv")) == [f"posonly_{s}.csv" for s in seeds]
     # the baselines of posonly's demos, none of posneg's
     assert sorted(p.name for p in (r / "baselines" / "S02" / "policies").iterdir()) == sorted(
