@@ -192,22 +192,9 @@ class KernelBasis:
 
     def c_k(self, t, x) -> np.ndarray:
         """The trajectory's mean embedding (1/T) int psi(x(t)) dt, trapezoidal in real time."""
-        from .spectral import weighted_sum
+        from .spectral import time_average
 
-        t = np.asarray(t, float)
-        x = np.atleast_2d(np.asarray(x, float))
-        if t.ndim != 1 or t.shape[0] != x.shape[0]:
-            raise ValueError("t must be 1-D with one time per sample of x")
-        if t.shape[0] == 1:
-            return self.F_k(x)[0]
-        T = t[-1] - t[0]
-        if T <= 0:
-            raise ValueError("a trajectory needs a positive duration to average over")
-        dt = np.diff(t)
-        w = np.zeros_like(t)
-        w[:-1] += dt / 2.0
-        w[1:] += dt / 2.0
-        return weighted_sum(w, self.F_k(x)) / T
+        return time_average(self.F_k, t, x)
 
     def c_k_batch(self, trajectories) -> np.ndarray:
         return np.stack([self.c_k(t, x) for t, x in trajectories])

@@ -140,20 +140,7 @@ class Basis:
 
     def c_k(self, t, x) -> np.ndarray:
         """Time-averaged coefficients (1/T) int F_k(x(t)) dt of one trajectory, trapezoidal in real time."""
-        t = np.asarray(t, float)
-        x = np.atleast_2d(np.asarray(x, float))
-        if t.ndim != 1 or t.shape[0] != x.shape[0]:
-            raise ValueError("t must be 1-D with one time per sample of x")
-        if t.shape[0] == 1:
-            return self.F_k(x)[0]
-        T = t[-1] - t[0]
-        if T <= 0:
-            raise ValueError("a trajectory needs a positive duration to average over")
-        dt = np.diff(t)
-        w = np.zeros_like(t)
-        w[:-1] += dt / 2.0
-        w[1:] += dt / 2.0
-        return weighted_sum(w, self.F_k(x)) / T
+        return time_average(self.F_k, t, x)
 
     def c_k_batch(self, trajectories) -> np.ndarray:
         """c_k of several trajectories [(t, x), ...] -> (B, M); lengths may differ."""
@@ -191,6 +178,28 @@ class Basis:
     def delta_phi_k(self, point) -> np.ndarray:
         """Coefficients of a Dirac delta at `point`: phi_k = F_k(point)."""
         return self.F_k(np.asarray(point, float)[None, :])[0]
+
+
+def time_average(F_k, t, x) -> np.ndarray:
+    """(1/T) int F_k(x(t)) dt of one trajectory, trapezoidal in real time (a single sample: F_k there).
+
+    The time average of every representation's basis functions: `Basis.c_k` and the kernel
+    representation's mean embedding (`ergimit.kernel_ergodic.KernelBasis.c_k`) both call it.
+    """
+    t = np.asarray(t, float)
+    x = np.atleast_2d(np.asarray(x, float))
+    if t.ndim != 1 or t.shape[0] != x.shape[0]:
+        raise ValueError("t must be 1-D with one time per sample of x")
+    if t.shape[0] == 1:
+        return F_k(x)[0]
+    T = t[-1] - t[0]
+    if T <= 0:
+        raise ValueError("a trajectory needs a positive duration to average over")
+    dt = np.diff(t)
+    w = np.zeros_like(t)
+    w[:-1] += dt / 2.0
+    w[1:] += dt / 2.0
+    return weighted_sum(w, F_k(x)) / T
 
 
 def weighted_sum(w, rows) -> np.ndarray:
